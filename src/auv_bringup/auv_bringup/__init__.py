@@ -1,0 +1,1 @@
+"""Scenarios, monolithic reference runner, metrics, recorder, player and analysis."""

@@ -1,0 +1,31 @@
+import glob
+
+from setuptools import find_packages, setup
+
+package_name = 'auv_bringup'
+
+setup(
+    name=package_name,
+    version='0.1.0',
+    packages=find_packages(exclude=['test']),
+    data_files=[
+        ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
+        ('share/' + package_name, ['package.xml']),
+        ('share/' + package_name + '/config', sorted(glob.glob('../../config/*.yaml'))),
+    ],
+    install_requires=['setuptools'],
+    zip_safe=True,
+    maintainer='AUV formation team',
+    maintainer_email='auv-formation@example.com',
+    description=open('package.xml').read().split('<description>')[1].split('</description>')[0],
+    license='Apache-2.0',
+    entry_points={
+        'console_scripts': [
+            'run_scenario = auv_bringup.runner:main',
+            'make_params = auv_bringup.scenario:main',
+            'recorder = auv_bringup.recorder_node:main',
+            'player = auv_bringup.player:main',
+            'analyze = auv_bringup.analyze:main',
+        ],
+    },
+)

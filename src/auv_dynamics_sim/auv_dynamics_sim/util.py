@@ -1,0 +1,59 @@
+"""Small helpers shared by every package's core (no ROS imports)."""
+
+from __future__ import annotations
+
+import math
+import os
+from pathlib import Path
+
+import numpy as np
+
+
+def wrap_to_pi(angle):
+    """Wrap an angle (rad, scalar or array) to the interval (-pi, pi]."""
+    a = np.asarray(angle, dtype=float)
+    w = np.mod(a + np.pi, 2.0 * np.pi) - np.pi
+    w = np.where(w <= -np.pi, w + 2.0 * np.pi, w)
+    if np.ndim(w) == 0:
+        return float(w)
+    return w
+
+
+def wrap_scalar(angle: float) -> float:
+    """Fast scalar version of :func:`wrap_to_pi` (rad -> rad in (-pi, pi])."""
+    w = math.fmod(angle + math.pi, 2.0 * math.pi)
+    if w < 0.0:
+        w += 2.0 * math.pi
+    w -= math.pi
+    if w <= -math.pi:
+        w += 2.0 * math.pi
+    return w
+
+
+def find_config(name: str) -> Path:
+    """Locate a shipped configuration file by name.
+
+    Search order: ``$AUV_CONFIG_DIR``, the workspace's top-level ``config/`` (source or
+    symlink install), then ``share/<pkg>/config`` of a plain colcon install.
+
+    Raises
+    ------
+    FileNotFoundError
+        naming the file and every place that was searched.
+    """
+    candidates = []
+    env = os.environ.get('AUV_CONFIG_DIR')
+    if env:
+        candidates.append(Path(env) / name)
+    here = Path(__file__).resolve()
+    # src/<pkg>/<pkg>/util.py -> workspace root is parents[3]
+    candidates.append(here.parents[3] / 'config' / name)
+    # install/<pkg>/lib/python3.X/site-packages/<pkg>/util.py -> install/<pkg>
+    for pkg in ('auv_bringup', 'auv_dynamics_sim'):
+        candidates.append(here.parents[4] / 'share' / pkg / 'config' / name)
+        candidates.append(here.parents[5] / pkg / 'share' / pkg / 'config' / name)
+    for c in candidates:
+        if c.is_file():
+            return c
+    raise FileNotFoundError(
+        f'config file {name!r} not found; searched: ' + ', '.join(str(c) for c in candidates))

@@ -1,0 +1,1 @@
+"""Linearisation, LQR gain and the LQ tracking control law of the thesis, controller node."""

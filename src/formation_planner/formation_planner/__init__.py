@@ -1,0 +1,1 @@
+"""Target geometry, formation slots, mode machine and the planner node."""

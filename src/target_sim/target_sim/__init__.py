@@ -1,0 +1,1 @@
+"""Target motion models, sonar contact model and the target node."""
