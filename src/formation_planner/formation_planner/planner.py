@@ -1,0 +1,458 @@
+"""The formation planner of one vehicle, thesis chapters 3 and 5 (pure, no ROS).
+
+One :class:`FormationPlanner` per vehicle; :meth:`FormationPlanner.step` is called once
+per control step ``t_k`` (INTERFACES.md, "Step semantics") with the vehicle's state, its
+own sonar contacts of step k and the :class:`PeerMessage` s heard from the other
+vehicles (produced at step k-1).  It returns the reference ``x_ref = [u, v, r, X, Y,
+psi]`` for the LQ tracker and the message to broadcast.
+
+Logic of one step
+-----------------
+1. Own contacts -> target positions by (6.1)-(6.3) from the own state -> estimator.
+2. Best target estimate: the freshest of the own estimate and the estimates carried by
+   alive peers' messages, freshness being the estimate's ``stamp`` = time of the last
+   contact that went into it; ties go to the own estimate, then to the lowest peer index.
+   (So a vehicle with current contacts always uses its own; one that lost contact uses
+   a peer's newer information instead of coasting on its own old track.)  It is
+   extrapolated to ``t`` at constant velocity.
+3. Mode (:class:`~formation_planner.modes.ModeMachine`): track on own detection or a
+   peer in track mode / relaying an estimate; latched.
+4. Lead = lowest alive index; slots by :func:`~formation_planner.formation.assign_slots`.
+   Alive = self + peers whose message is present and not older than ``peer_timeout``
+   (hook for dead-peer detection; infinite by default) + during ``startup_grace`` after
+   the planner's first step, every vehicle of the roster never heard from yet (at step 0
+   nobody has heard anybody: without this every vehicle would take itself for the lead
+   for one step).
+5. Reference:
+   - search, lead: the straight search path ``p(t) = origin + search_speed t (cos, sin)
+     (search_heading)``, ``psi = search_heading``, ``u = search_speed``;
+   - search, wing: its search slot around the lead's position (from the lead's message,
+     extrapolated to t with the lead's velocity), frame heading = search_heading;
+   - track, lead: (8.1)-(8.3) from its own position, ``u = target speed``;
+   - track, wing: the reading of (8.4)-(8.6) in
+     :func:`formation_planner.geometry.wing_reference`: slot of the track formation
+     around the lead's (extrapolated) position in the frame of the target heading,
+     ``psi`` = the lead's line of sight to the target, ``u`` = target speed;
+   - ``v = r = 0`` always (8.8)-(8.9).  Target speed unknown (one contact only): the
+     last known speed, else ``default_target_speed``.
+   When the lead's message is missing (only possible during the start-up grace or with
+   timeouts) the wing anchors on the search path point, the lead's nominal position.
+   In track mode without any estimate (a peer reports track but no estimate has
+   arrived yet) the search reference is kept.
+6. Broadcast: own state, mode, and the best estimate *as received/estimated* (not
+   extrapolated, so its stamp keeps meaning "time of the information").
+
+Deterministic: no randomness and no clock; the output depends only on the inputs and
+the planner's history of inputs.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+import math
+from numbers import Integral, Real
+
+import numpy as np
+
+from auv_dynamics_sim.util import wrap_scalar
+from formation_planner.estimator import (
+    Contact, EstimatorConfig, TargetEstimate, TargetEstimator, polar_measurement_cov,
+    validate_estimator)
+from formation_planner.formation import Formation, line_abreast, search_triangle
+from formation_planner.geometry import (
+    lookahead_heading,
+    lead_reference, search_path_point, slot_reference, target_from_contact,
+    wing_reference)
+from formation_planner.modes import MODES, SEARCH, TRACK, ModeMachine
+
+__all__ = [
+    'PeerMessage', 'PlannerConfig', 'PlannerOutput', 'validate_planner',
+    'FormationPlanner', 'Contact', 'TargetEstimate',
+]
+
+
+@dataclass(frozen=True, eq=False)
+class PeerMessage:
+    """What a vehicle broadcasts every step (the acoustic link's payload).
+
+    Attributes
+    ----------
+    index : int
+        Sender's vehicle index.
+    stamp : float
+        Sim time (s) of the step at which the sender produced it.
+    state : numpy.ndarray (6,)
+        Sender's state ``[u, v, r, X, Y, psi]`` at ``stamp`` (read-only copy).
+    mode : str
+        ``'search'`` or ``'track'``.
+    target : TargetEstimate or None
+        Sender's best target estimate (own or relayed), stamped with the time of its
+        last contact; None if it has none.
+    """
+
+    index: int
+    stamp: float
+    state: np.ndarray
+    mode: str
+    target: TargetEstimate | None = None
+
+    def __post_init__(self):
+        s = np.array(self.state, dtype=float).reshape(-1)
+        if s.shape != (6,):
+            raise ValueError(f'PeerMessage.state: expected shape (6,), found {s.shape}')
+        s.setflags(write=False)
+        object.__setattr__(self, 'state', s)
+        if self.mode not in MODES:
+            raise ValueError(f'PeerMessage.mode: expected one of {MODES}, found {self.mode!r}')
+
+    def position_at(self, t: float) -> tuple[float, float]:
+        """Sender's position (m) extrapolated from ``stamp`` to ``t`` with its velocity."""
+        u, v, _, X, Y, psi = self.state
+        dt = t - self.stamp
+        c = math.cos(psi)
+        s = math.sin(psi)
+        return float(X + (u * c - v * s) * dt), float(Y + (u * s + v * c) * dt)
+
+
+@dataclass(frozen=True)
+class PlannerConfig:
+    """Parameters of the formation planner (same for every vehicle).
+
+    Attributes
+    ----------
+    n_vehicles : int
+        Vehicles in the roster (indices 0 .. n_vehicles-1).
+    L : float
+        Lead-to-target distance (m), eqs (8.1)-(8.2).
+    search_along, search_cross : float
+        Spacing (m) of the default search triangle (Fig 5.1).
+    track_spacing : float
+        W (m), spacing of the default line-abreast tracking formation (Fig 5.2).
+    search_formation, track_formation : Formation or None
+        Explicit formations; None builds ``search_triangle(n_vehicles, search_along,
+        search_cross)`` / ``line_abreast(n_vehicles, track_spacing)``.
+    search_heading : float
+        Heading of the search (rad).
+    search_speed : float
+        Speed of the search (m/s).
+    search_origin : (float, float)
+        Lead's search-path position at t = 0 (m).
+    default_target_speed : float
+        u_ref (m/s) in track mode while the target speed is unknown and none was known.
+    estimator : EstimatorConfig
+        Target estimator method and parameters.
+    lookahead : float
+        Look-ahead distance (m) of the cross-track heading law, our reading of eq (6.12):
+        the desired heading points from the vehicle to its reference point moved
+        ``lookahead`` metres ahead along the formation heading (search heading, or the
+        target heading in track mode), ``psi_des = atan2(y_err + D sin h, x_err + D cos h)``.
+        This is how a vehicle corrects a cross-track error, since the rudder gains on X and
+        Y are masked (7.23). For the lead in track mode it equals eq (8.3). 0 disables it:
+        headings are then exactly (8.3) / the wing reading of (8.6), and a wing that is off
+        its slot sideways is never steered back.
+    peer_timeout : float
+        A peer whose latest message is older than this (s) is considered lost
+        (math.inf = never).
+    startup_grace : float
+        For this long (s) after the first step, roster vehicles never heard from are
+        presumed alive (0.0: only at the first step).
+    """
+
+    n_vehicles: int = 3
+    L: float = 15.0
+    search_along: float = 10.0
+    search_cross: float = 10.0
+    track_spacing: float = 10.0
+    search_formation: Formation | None = None
+    track_formation: Formation | None = None
+    search_heading: float = math.pi / 2.0
+    search_speed: float = 1.5
+    search_origin: tuple[float, float] = (0.0, 0.0)
+    default_target_speed: float = 1.5
+    estimator: EstimatorConfig = field(default_factory=EstimatorConfig)
+    lookahead: float = 0.0
+    peer_timeout: float = math.inf
+    startup_grace: float = 0.0
+
+    def __post_init__(self):
+        n = self.n_vehicles
+        if isinstance(n, Integral) and not isinstance(n, bool) and n >= 1:
+            if self.search_formation is None:
+                object.__setattr__(self, 'search_formation', search_triangle(
+                    int(n), self.search_along, self.search_cross, name='search'))
+            if self.track_formation is None:
+                object.__setattr__(self, 'track_formation', line_abreast(
+                    int(n), self.track_spacing, name='track'))
+        object.__setattr__(self, 'search_origin',
+                           tuple(float(v) for v in self.search_origin))
+
+
+def _finite(name: str, v, lo: float | None = None, strict: bool = False,
+            allow_inf: bool = False) -> None:
+    ok = isinstance(v, Real) and not isinstance(v, bool) and not math.isnan(v)
+    ok = ok and (allow_inf or math.isfinite(v))
+    if ok and lo is not None:
+        ok = v > lo if strict else v >= lo
+    if not ok:
+        bound = '' if lo is None else (f' > {lo}' if strict else f' >= {lo}')
+        kind = 'a number' if allow_inf else 'a finite number'
+        raise ValueError(f'planner.{name}: expected {kind}{bound}, found {v!r}')
+
+
+def validate_planner(cfg: PlannerConfig) -> PlannerConfig:
+    """Check a :class:`PlannerConfig`; raise ``ValueError`` naming the bad quantity."""
+    n = cfg.n_vehicles
+    if isinstance(n, bool) or not isinstance(n, Integral) or n < 1:
+        raise ValueError(f'planner.n_vehicles: expected an integer >= 1, found {n!r}')
+    _finite('L', cfg.L, 0.0)
+    _finite('search_heading', cfg.search_heading)
+    _finite('search_speed', cfg.search_speed, 0.0)
+    _finite('default_target_speed', cfg.default_target_speed, 0.0)
+    if len(cfg.search_origin) != 2:
+        raise ValueError(f'planner.search_origin: expected 2 values (m), found '
+                         f'{len(cfg.search_origin)}')
+    for v in cfg.search_origin:
+        _finite('search_origin', v)
+    _finite('lookahead', cfg.lookahead, 0.0)
+    _finite('peer_timeout', cfg.peer_timeout, 0.0, strict=True, allow_inf=True)
+    _finite('startup_grace', cfg.startup_grace, 0.0, allow_inf=True)
+    for name in ('search_formation', 'track_formation'):
+        f = getattr(cfg, name)
+        if not isinstance(f, Formation):
+            raise ValueError(f'planner.{name}: expected a Formation, found {f!r}')
+        f.require(int(n))
+    validate_estimator(cfg.estimator)
+    return cfg
+
+
+@dataclass(frozen=True, eq=False)
+class PlannerOutput:
+    """Result of one planner step.
+
+    Attributes
+    ----------
+    stamp : float
+        Step time t (s).
+    x_ref : numpy.ndarray (6,)
+        Reference ``[u, v, r, X, Y, psi]`` (m/s, m/s, rad/s, m, m, rad).
+    mode : str
+        ``'search'`` or ``'track'``.
+    broadcast : PeerMessage
+        Message to send to the other vehicles.
+    lead_index : int
+        Index of the vehicle this planner takes for the lead.
+    target : TargetEstimate or None
+        Best target estimate extrapolated to ``stamp``.
+    events : list of str
+        What changed at this step (mode switch, lead/slot change, estimate source ...).
+    slot : int
+        Slot of this vehicle in the current formation (0 = lead).
+    """
+
+    stamp: float
+    x_ref: np.ndarray
+    mode: str
+    broadcast: PeerMessage
+    lead_index: int
+    target: TargetEstimate | None
+    events: list[str]
+    slot: int = 0
+
+
+class FormationPlanner:
+    """Planner of vehicle ``index``; see the module docstring for the logic.
+
+    Parameters
+    ----------
+    cfg : PlannerConfig
+        Validated here.
+    index : int
+        This vehicle's index, 0 <= index < n_vehicles.
+    """
+
+    def __init__(self, cfg: PlannerConfig, index: int):
+        self.cfg = validate_planner(cfg)
+        if isinstance(index, bool) or not isinstance(index, Integral) \
+                or not 0 <= index < cfg.n_vehicles:
+            raise ValueError(f'FormationPlanner index: expected an integer in '
+                             f'[0, {cfg.n_vehicles - 1}], found {index!r}')
+        self.index = int(index)
+        self.estimator = TargetEstimator(cfg.estimator)
+        self.modes = ModeMachine()
+        self._t_first: float | None = None
+        self._heard: set[int] = set()
+        self._last_speed: float | None = None
+        self._lead: int | None = None
+        self._slot: int | None = None
+        self._source: str | None = None
+        self._anchor_fallback = False
+        self._waiting = False
+        self._kalman = cfg.estimator.method == 'kalman'
+
+    @property
+    def mode(self) -> str:
+        return self.modes.mode
+
+    # -- helpers -----------------------------------------------------------------------
+    def _alive(self, t: float, peers: dict[int, PeerMessage]) -> list[int]:
+        """Indices considered alive at t (sorted).  The hook for dead-peer timeouts."""
+        cfg = self.cfg
+        alive = {self.index}
+        for j, msg in peers.items():
+            if t - msg.stamp <= cfg.peer_timeout:
+                alive.add(j)
+        if t - self._t_first <= cfg.startup_grace:
+            alive.update(j for j in range(cfg.n_vehicles) if j not in self._heard)
+        return sorted(alive)
+
+    def _check_peers(self, peers: dict[int, PeerMessage]) -> dict[int, PeerMessage]:
+        n = self.cfg.n_vehicles
+        out = {}
+        for j, msg in peers.items():
+            if j == self.index:
+                continue                     # an echo of our own message is ignored
+            if msg.index != j or not (isinstance(j, Integral) and 0 <= j < n):
+                raise ValueError(f'FormationPlanner.step: peers[{j!r}] expected a message '
+                                 f'of vehicle {j} in [0, {n - 1}], found index {msg.index}')
+            out[int(j)] = msg
+        return out
+
+    def _search_point(self, t: float) -> tuple[float, float]:
+        cfg = self.cfg
+        return search_path_point(cfg.search_origin[0], cfg.search_origin[1],
+                                 cfg.search_heading, cfg.search_speed, t)
+
+    # -- the step ----------------------------------------------------------------------
+    def step(self, t: float, x, contacts: list[Contact],
+             peers: dict[int, PeerMessage]) -> PlannerOutput:
+        """One planner step at time ``t`` (s).
+
+        Parameters
+        ----------
+        t : float
+            Step time (s).
+        x : array_like (6,)
+            Own state ``[u, v, r, X, Y, psi]``.
+        contacts : list of Contact
+            Own sonar contacts of this step (empty when nothing was detected).
+        peers : dict int -> PeerMessage
+            Latest message heard from each other vehicle (an entry for ``index`` itself
+            is ignored).
+
+        Returns
+        -------
+        PlannerOutput
+        """
+        cfg = self.cfg
+        events: list[str] = []
+        xs = np.array(x, dtype=float).reshape(-1)
+        if xs.shape != (6,):
+            raise ValueError(f'FormationPlanner.step: state expected shape (6,), '
+                             f'found {xs.shape}')
+        X, Y, psi = float(xs[3]), float(xs[4]), float(xs[5])
+        if self._t_first is None:
+            self._t_first = t
+        peers = self._check_peers(peers)
+        self._heard.update(peers)
+
+        # 1. own contacts -> estimator
+        first = not self.estimator.has_contact
+        for c in contacts:
+            xt, yt = target_from_contact(X, Y, psi, c.rng, c.rel_bearing)
+            R = None
+            if self._kalman:
+                e = cfg.estimator
+                R = polar_measurement_cov(c.rng, psi - c.rel_bearing, e.range_noise_std,
+                                          e.bearing_noise_std, e.min_meas_std)
+            self.estimator.update((xt, yt), c.stamp, R)
+        if first and self.estimator.has_contact:
+            events.append(f'first contact at t={t:.3f} s')
+
+        # 2. alive set, best estimate
+        alive = self._alive(t, peers)
+        alive_peers = [j for j in alive if j in peers]
+        best = self.estimator.estimate()
+        source = 'own' if best is not None else None
+        for j in alive_peers:
+            est = peers[j].target
+            if est is not None and (best is None or est.stamp > best.stamp):
+                best = est
+                source = f'peer {j}'
+        if source != self._source:
+            events.append(f'target source {self._source} -> {source}')
+            self._source = source
+        if best is None:
+            target_t = None
+        elif source == 'own':
+            target_t = self.estimator.predict(t)
+        else:
+            target_t = best.extrapolate(t, cfg.estimator.q if best.cov is not None else 0.0)
+        if target_t is not None and target_t.speed is not None:
+            self._last_speed = target_t.speed
+
+        # 3. mode
+        switched = self.modes.update(
+            t, own_detection=self.estimator.has_contact,
+            peers_tracking=[j for j in alive_peers if peers[j].mode == TRACK],
+            peers_with_target=[j for j in alive_peers if peers[j].target is not None])
+        if switched:
+            events.append(f'mode {SEARCH} -> {TRACK} at t={t:.3f} s ({self.modes.reason})')
+        mode = self.modes.mode
+
+        # 4. lead and slot
+        lead = alive[0]
+        slot = alive.index(self.index)
+        if lead != self._lead:
+            events.append(f'lead {self._lead} -> {lead}')
+            self._lead = lead
+        if slot != self._slot:
+            events.append(f'slot {self._slot} -> {slot}')
+            self._slot = slot
+
+        # 5. reference
+        if self.index == lead:
+            anchor = None
+        elif lead in peers:
+            anchor = peers[lead].position_at(t)
+        else:
+            anchor = self._search_point(t)
+        fallback = anchor is not None and lead not in peers
+        if fallback != self._anchor_fallback:
+            events.append(f'lead {lead} not heard: anchoring on the search path' if fallback
+                          else f'lead {lead} heard: anchoring on its position')
+            self._anchor_fallback = fallback
+
+        waiting = mode == TRACK and target_t is None
+        if waiting and not self._waiting:
+            events.append('track mode without a target estimate: search reference kept')
+        self._waiting = waiting
+        if mode == TRACK and target_t is not None:
+            if target_t.speed is not None:
+                u_ref = target_t.speed
+            elif self._last_speed is not None:
+                u_ref = self._last_speed
+            else:
+                u_ref = cfg.default_target_speed
+            if anchor is None:
+                xr, yr, pr = lead_reference(target_t.x, target_t.y, X, Y, cfg.L)
+            else:
+                along, cross = cfg.track_formation.slots[slot]
+                xr, yr, pr = wing_reference(anchor[0], anchor[1], target_t.x, target_t.y,
+                                            target_t.heading, along, cross)
+            heading = target_t.heading if target_t.heading is not None else pr
+        else:
+            u_ref = cfg.search_speed
+            pr = cfg.search_heading
+            if anchor is None:
+                xr, yr = self._search_point(t)
+            else:
+                along, cross = cfg.search_formation.slots[slot]
+                xr, yr = slot_reference(anchor[0], anchor[1], pr, along, cross)
+            heading = pr
+        if cfg.lookahead > 0.0:
+            pr = lookahead_heading(X, Y, xr, yr, heading, cfg.lookahead, default=pr)
+        x_ref = np.array([u_ref, 0.0, 0.0, xr, yr, wrap_scalar(pr)])
+
+        # 6. broadcast
+        broadcast = PeerMessage(self.index, t, xs, mode, best)
+        return PlannerOutput(t, x_ref, mode, broadcast, lead, target_t, events, slot)
