@@ -1,0 +1,56 @@
+# Scenario 3 (thesis section 6.4, Figs 6.14-6.20): the target changes heading with a bounded
+# turn rate (bearing rate) while the formation tracks it.
+# Numbers the thesis leaves open are chosen here and marked "chosen".
+name: scenario3
+description: target ahead on 90 deg turns to 0 deg at 3 deg/s from t = 70 s
+seed: 1                      # chosen; only used by noisy sonar / lossy links
+time:
+  dt: 0.1                    # s; 10 Hz control and integration step. Inferred from Table 4.1:
+                             # its Range column exceeds |X| by 0.15 m = 1.5 m/s * 0.1 s in all 5 trials
+  duration: 220.0            # s (chosen)
+  substeps: 1                # RK4 substeps per step (auvProc.m: ii = 1)
+vehicle:
+  params_file: remus100.yaml # config/remus100.yaml (Table 2.1, Table 2.4, auvDynamics.m)
+  profile: seed              # seed: auvProc.m arithmetic | coupled: full mass matrix (eqs 5.18-5.20)
+  fins: code                 # code: Y_deltar = rho*c_Lalpha*S_fin | table: Table 2.4 Y_uudr, N_uudr
+controller:
+  law: seed                  # seed: auvControl.m | improved: drag feed-forward + signed along-track term
+  gain_policy: scheduled     # fixed: linearise once at the first step (ii == 1) | scheduled.
+                             # Deviation from the seed: with the fixed gain, linearised at the
+                             # search heading, the inside wing ends 5.3 m off its slot after the
+                             # 90 deg turn (K(1,4:5) still points along the old heading, and the
+                             # unsigned range term pushes an overshooting vehicle further).
+                             # The scheduled gain re-linearises every 10 deg / 0.25 m/s.
+  Q_diag: [0.0, 0.0, 0.0, 500.0, 500.0, 1500.0]   # section 4.8
+  R_diag: [5.0, 500.0]                            # section 4.8
+  range_gain: 5.0            # auvControl.m range_gain
+formation:
+  n_vehicles: 3              # thesis: three vehicles (chapter 5); any n >= 1 works
+  L: 15.0                    # m, lead-to-target distance (section 4.7)
+  W: 10.0                    # m, spacing between tracking vehicles (chosen; Fig 5.2)
+  search:                    # Fig 5.1: triangle, common heading and speed
+    type: triangle
+    along: 10.0              # m behind the vehicle ahead (chosen)
+    cross: 10.0              # m to either side (chosen)
+  track:                     # Fig 5.2: line abreast at +-W, perpendicular to the target heading
+    type: line_abreast
+  search_heading_deg: 90.0   # section 6.2
+  search_speed: 2.0          # m/s (chosen: faster than the target so the group closes in)
+  lead_start: [0.0, 0.0]     # m, lead position at t = 0; the others start in their search slots
+  initial_speed: 0.1         # m/s; vehicles start slow, as the run that printed K (section 4.8)
+  lookahead: 10.0            # m; guidance look-ahead along the formation heading (eq 6.12 reading)
+target:
+  x0: 0.0                    # m (chosen: in front of the lead)
+  y0: 50.0                   # m
+  heading_deg: 90.0          # deg (chosen: ahead, same heading as the group)
+  speed: 1.5                 # m/s (chosen; Table 4.1's 0.15 m lag = 1.5 m/s * dt)
+  mode: turn
+  t_turn: 70.0               # s (chosen: the group has settled into the tracking formation)
+  heading2_deg: 0.0          # chosen: a 90 deg turn to starboard
+  max_turn_rate_deg: 3.0     # deg/s (chosen: "some bearing rate", section 6.4); the turn takes 30 s
+sonar:
+  detection_radius: 45.0     # m (chosen; detection about 10 s into the run)
+  range_noise_std: 0.0       # m
+  bearing_noise_std_deg: 0.0
+  p_detect: 1.0
+  ping_interval: 1           # steps between pings

@@ -1,0 +1,361 @@
+"""Scenario files: load, validate, scale to N vehicles, and turn into node parameters.
+
+A scenario is a YAML file in ``config/`` (``scenario1.yaml`` ... ``scenario3.yaml``,
+``table4_1.yaml`` is a different, single-vehicle study). Every key is checked against
+:data:`SCHEMA`; an error names the file, the key, what was expected and what was found,
+in one line (``ScenarioError``, a ``ValueError``).
+
+The same :class:`Scenario` feeds the monolithic runner (``auv_bringup.runner``) and, via
+:func:`node_params`, the ROS 2 parameter file of the node graph, so both run on the same
+numbers.  This module is pure (no ROS imports).
+"""
+
+from __future__ import annotations
+
+import argparse
+import copy
+import math
+import sys
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from auv_dynamics_sim.util import find_config
+
+REQUIRED = object()
+
+
+class ScenarioError(ValueError):
+    """A scenario file is missing, malformed or holds an invalid value."""
+
+
+def _num(v):
+    return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+
+
+def _pos(v):
+    return _num(v) and v > 0
+
+
+def _nonneg(v):
+    return _num(v) and v >= 0
+
+
+def _prob(v):
+    return _num(v) and 0.0 <= v <= 1.0
+
+
+def _int_pos(v):
+    return isinstance(v, int) and not isinstance(v, bool) and v >= 1
+
+
+def _int_nonneg(v):
+    return isinstance(v, int) and not isinstance(v, bool) and v >= 0
+
+
+def _str(v):
+    return isinstance(v, str) and v != ''
+
+
+def _choice(*options):
+    def check(v):
+        return v in options
+    check.expected = 'one of ' + ', '.join(repr(o) for o in options)
+    return check
+
+
+def _vec(n, elem=_num):
+    def check(v):
+        return isinstance(v, (list, tuple)) and len(v) == n and all(elem(x) for x in v)
+    check.expected = f'a list of {n} finite numbers'
+    return check
+
+
+def _waypoints(v):
+    return isinstance(v, list) and len(v) >= 1 and all(_vec(2)(p) for p in v)
+
+
+_pos.expected = 'a positive number'
+_nonneg.expected = 'a number >= 0'
+_num.expected = 'a finite number'
+_prob.expected = 'a probability in [0, 1]'
+_int_pos.expected = 'an integer >= 1'
+_int_nonneg.expected = 'an integer >= 0'
+_str.expected = 'a non-empty string'
+_waypoints.expected = 'a list of [x, y] pairs (m)'
+
+# key: (check, default). REQUIRED marks keys that must be present.
+SCHEMA: dict[str, dict[str, tuple]] = {
+    '': {
+        'name': (_str, REQUIRED),
+        'description': (lambda v: isinstance(v, str), ''),
+        'seed': (_int_nonneg, 0),
+    },
+    'time': {
+        'dt': (_pos, REQUIRED),
+        'duration': (_pos, REQUIRED),
+        'substeps': (_int_pos, 1),
+    },
+    'vehicle': {
+        'params_file': (_str, 'remus100.yaml'),
+        'profile': (_choice('seed', 'coupled'), 'seed'),
+        'fins': (_choice('code', 'table'), 'code'),
+    },
+    'controller': {
+        'law': (_choice('seed', 'improved'), 'seed'),
+        'gain_policy': (_choice('fixed', 'scheduled'), 'fixed'),
+        'Q_diag': (_vec(6, _nonneg), [0.0, 0.0, 0.0, 500.0, 500.0, 1500.0]),
+        'R_diag': (_vec(2, _pos), [5.0, 500.0]),
+        'range_gain': (_nonneg, 5.0),
+        'sched_heading_deg': (_pos, 10.0),
+        'sched_speed': (_pos, 0.25),
+    },
+    'formation': {
+        'n_vehicles': (_int_pos, 3),
+        'L': (_pos, 15.0),
+        'W': (_pos, 10.0),
+        'search_heading_deg': (_num, REQUIRED),
+        'search_speed': (_pos, REQUIRED),
+        'lead_start': (_vec(2), [0.0, 0.0]),
+        'initial_speed': (_pos, 0.1),
+        'lookahead': (_nonneg, 10.0),
+    },
+    'formation.search': {
+        'type': (_choice('triangle', 'line_abreast', 'slots'), 'triangle'),
+        'along': (_pos, 10.0),
+        'cross': (_pos, 10.0),
+        'slots': (lambda v: isinstance(v, list) and all(_vec(2)(s) for s in v), []),
+    },
+    'formation.track': {
+        'type': (_choice('line_abreast', 'triangle', 'slots'), 'line_abreast'),
+        'along': (_pos, 10.0),
+        'cross': (_pos, 10.0),
+        'slots': (lambda v: isinstance(v, list) and all(_vec(2)(s) for s in v), []),
+    },
+    'target': {
+        'x0': (_num, REQUIRED),
+        'y0': (_num, REQUIRED),
+        'heading_deg': (_num, REQUIRED),
+        'speed': (_pos, REQUIRED),
+        'mode': (_choice('constant', 'turn', 'waypoints'), 'constant'),
+        't_turn': (_nonneg, 0.0),
+        'heading2_deg': (_num, 0.0),
+        'max_turn_rate_deg': (_pos, 3.0),
+        'waypoints': (_waypoints, [[0.0, 0.0]]),
+        'acceptance_radius': (_pos, 5.0),
+    },
+    'sonar': {
+        'detection_radius': (_pos, 45.0),
+        'range_noise_std': (_nonneg, 0.0),
+        'bearing_noise_std_deg': (_nonneg, 0.0),
+        'p_detect': (_prob, 1.0),
+        'ping_interval': (_int_pos, 1),
+    },
+}
+for _sec in SCHEMA['formation.search'], SCHEMA['formation.track']:
+    _sec['slots'][0].expected = 'a list of [along, cross] pairs (m)'
+SCHEMA['']['description'][0].expected = 'a string'
+_SECTIONS = [s for s in SCHEMA if s]
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """A validated scenario: ``data`` is the full nested dict with defaults filled in."""
+
+    name: str
+    path: Path
+    data: dict = field(repr=False)
+
+    # convenience accessors -------------------------------------------------
+    @property
+    def dt(self) -> float:
+        return float(self.data['time']['dt'])
+
+    @property
+    def n_steps(self) -> int:
+        return int(round(self.data['time']['duration'] / self.dt))
+
+    @property
+    def n_vehicles(self) -> int:
+        return int(self.data['formation']['n_vehicles'])
+
+    @property
+    def seed(self) -> int:
+        return int(self.data['seed'])
+
+    def section(self, name: str) -> dict:
+        node = self.data
+        for part in name.split('.'):
+            node = node[part]
+        return node
+
+
+def resolve_scenario_path(name_or_path) -> Path:
+    """``scenario1`` / ``scenario1.yaml`` / a path -> an existing file path."""
+    p = Path(name_or_path)
+    if p.is_file():
+        return p
+    name = p.name if p.suffix in ('.yaml', '.yml') else p.name + '.yaml'
+    if p.parent != Path('.') and not p.exists():
+        raise ScenarioError(f'{p}: scenario file not found')
+    try:
+        return find_config(name)
+    except FileNotFoundError:
+        shipped = sorted(x.stem for x in find_config('scenario1.yaml').parent.glob('*.yaml')
+                         if x.stem != 'remus100')
+        raise ScenarioError(
+            f'{name_or_path}: unknown scenario; expected a file path or one of '
+            f'{", ".join(shipped)}') from None
+
+
+def _check_section(src: str, sec: str, given: Any, out: dict) -> None:
+    spec = SCHEMA[sec]
+    label = sec + '.' if sec else ''
+    if given is None:
+        given = {}
+    if not isinstance(given, dict):
+        raise ScenarioError(f'{src}: key {sec!r}: expected a mapping, found {given!r}')
+    nested = {s.split('.', 1)[1] for s in SCHEMA if sec and s.startswith(sec + '.')
+              and s.count('.') == sec.count('.') + 1}
+    if not sec:
+        nested = {s for s in SCHEMA if s and '.' not in s}
+    for key in given:
+        if key not in spec and key not in nested:
+            known = ', '.join(sorted(list(spec) + list(nested)))
+            raise ScenarioError(
+                f'{src}: unknown key {label}{key}; expected one of: {known}')
+    for key, (check, default) in spec.items():
+        if key in given:
+            value = given[key]
+            if not check(value):
+                expected = getattr(check, 'expected', 'a valid value')
+                raise ScenarioError(
+                    f'{src}: key {label}{key}: expected {expected}, found {value!r}')
+            out[key] = value
+        elif default is REQUIRED:
+            raise ScenarioError(f'{src}: missing required key {label}{key}')
+        else:
+            out[key] = copy.deepcopy(default)
+
+
+def validate_data(raw: Any, src: str) -> dict:
+    """Check a parsed scenario mapping against :data:`SCHEMA`; return it with defaults."""
+    if not isinstance(raw, dict):
+        raise ScenarioError(f'{src}: expected a YAML mapping at the top level, found '
+                            f'{type(raw).__name__}')
+    data: dict = {}
+    _check_section(src, '', raw, data)
+    for sec in _SECTIONS:
+        parts = sec.split('.')
+        given = raw
+        for p in parts:
+            given = given.get(p) if isinstance(given, dict) else None
+        target = data
+        for p in parts[:-1]:
+            target = target[p]
+        target[parts[-1]] = {}
+        _check_section(src, sec, given, target[parts[-1]])
+    # cross-field checks
+    n = data['formation']['n_vehicles']
+    for which in ('search', 'track'):
+        f = data['formation'][which]
+        if f['type'] == 'slots' and len(f['slots']) < n:
+            raise ScenarioError(
+                f'{src}: key formation.{which}.slots: expected at least {n} slots '
+                f'(n_vehicles), found {len(f["slots"])}')
+    if data['time']['duration'] < data['time']['dt']:
+        raise ScenarioError(
+            f'{src}: key time.duration: expected >= time.dt ({data["time"]["dt"]}), found '
+            f'{data["time"]["duration"]}')
+    return data
+
+
+def load_scenario(name_or_path, n_vehicles: int | None = None,
+                  duration: float | None = None, overrides: dict | None = None) -> Scenario:
+    """Load and validate a scenario.
+
+    Parameters
+    ----------
+    name_or_path : str or Path
+        ``scenario1`` (shipped) or a path to a YAML file.
+    n_vehicles : int, optional
+        Scale the formation to this many vehicles (slots are generated for any n).
+    duration : float, optional
+        Override ``time.duration`` (s).
+    overrides : dict, optional
+        Nested mapping merged over the file before validation (e.g. from tests).
+
+    Raises
+    ------
+    ScenarioError
+        One line naming the file, the key, the expected and the found value.
+    """
+    path = resolve_scenario_path(name_or_path)
+    src = str(path)
+    try:
+        raw = yaml.safe_load(path.read_text())
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, 'problem_mark', None)
+        where = f' (line {mark.line + 1})' if mark else ''
+        raise ScenarioError(f'{src}: not valid YAML{where}: '
+                            f'{getattr(exc, "problem", exc)}') from None
+    except OSError as exc:
+        raise ScenarioError(f'{src}: cannot read: {exc.strerror}') from None
+    raw = _merge(raw, overrides or {})
+    if isinstance(raw, dict):
+        if n_vehicles is not None:
+            raw.setdefault('formation', {})
+            if isinstance(raw['formation'], dict):
+                raw['formation']['n_vehicles'] = n_vehicles
+        if duration is not None:
+            raw.setdefault('time', {})
+            if isinstance(raw['time'], dict):
+                raw['time']['duration'] = duration
+    data = validate_data(raw, src)
+    return Scenario(name=data['name'], path=path, data=data)
+
+
+def _merge(base, over):
+    if not isinstance(base, dict) or not isinstance(over, dict):
+        return copy.deepcopy(over) if over else base
+    out = copy.deepcopy(base)
+    for k, v in over.items():
+        if isinstance(v, dict) and isinstance(out.get(k), dict):
+            out[k] = _merge(out[k], v)
+        else:
+            out[k] = copy.deepcopy(v)
+    return out
+
+
+def main(argv=None) -> int:
+    """``make_params``: write the ROS 2 parameter file and node list of a scenario."""
+    ap = argparse.ArgumentParser(
+        prog='make_params',
+        description='Validate a scenario and write DIR/params.yaml (ROS 2 params file) '
+                    'and DIR/nodes.txt (one node per line: pkg exe namespace name).')
+    ap.add_argument('scenario', nargs='?', default='scenario1',
+                    help='scenario name (scenario1..3) or YAML path (default: scenario1)')
+    ap.add_argument('--vehicles', type=int, default=None, help='number of vehicles')
+    ap.add_argument('--duration', type=float, default=None, help='sim duration (s)')
+    ap.add_argument('--mode', choices=('lockstep', 'realtime'), default='lockstep')
+    ap.add_argument('--rtf', type=float, default=1.0, help='real-time factor (realtime)')
+    ap.add_argument('--out', required=True, help='output folder')
+    args = ap.parse_args(argv)
+    try:
+        if args.vehicles is not None and args.vehicles < 1:
+            raise ScenarioError(f'--vehicles: expected an integer >= 1, found {args.vehicles}')
+        if args.rtf <= 0:
+            raise ScenarioError(f'--rtf: expected a positive number, found {args.rtf}')
+        sc = load_scenario(args.scenario, n_vehicles=args.vehicles, duration=args.duration)
+        from auv_bringup.graph_params import write_params
+        write_params(sc, Path(args.out), mode=args.mode, rtf=args.rtf)
+    except (ScenarioError, ValueError, FileNotFoundError) as exc:
+        print(f'make_params: {exc}', file=sys.stderr)
+        return 2
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())
