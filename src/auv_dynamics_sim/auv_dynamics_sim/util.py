@@ -45,13 +45,16 @@ def find_config(name: str) -> Path:
     env = os.environ.get('AUV_CONFIG_DIR')
     if env:
         candidates.append(Path(env) / name)
-    here = Path(__file__).resolve()
+    up = Path(__file__).resolve().parents
     # src/<pkg>/<pkg>/util.py -> workspace root is parents[3]
-    candidates.append(here.parents[3] / 'config' / name)
-    # install/<pkg>/lib/python3.X/site-packages/<pkg>/util.py -> install/<pkg>
+    if len(up) > 3:
+        candidates.append(up[3] / 'config' / name)
+    # install/<pkg>/lib/python3.X/site-packages/<pkg>/util.py -> install/<pkg> = parents[4]
     for pkg in ('auv_bringup', 'auv_dynamics_sim'):
-        candidates.append(here.parents[4] / 'share' / pkg / 'config' / name)
-        candidates.append(here.parents[5] / pkg / 'share' / pkg / 'config' / name)
+        if len(up) > 4:
+            candidates.append(up[4] / 'share' / pkg / 'config' / name)
+        if len(up) > 5:
+            candidates.append(up[5] / pkg / 'share' / pkg / 'config' / name)
     for c in candidates:
         if c.is_file():
             return c

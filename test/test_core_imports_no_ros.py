@@ -1,0 +1,79 @@
+"""The functional core of every package imports no ROS (DESIGN.md section 2).
+
+Each core module is imported in a fresh interpreter; after each import the test lists the
+modules that import pulled in and fails if any is ROS: ``rclpy`` (or a submodule), a
+message package (top-level name ending in ``_msgs``) or ``rosidl*``.
+"""
+
+import json
+import os
+import subprocess
+import sys
+
+import pytest
+
+CORE_MODULES = (
+    'auv_dynamics_sim.util',
+    'auv_dynamics_sim.model',
+    'auv_lq_controller.lq',
+    'formation_planner.geometry',
+    'formation_planner.estimator',
+    'formation_planner.formation',
+    'formation_planner.modes',
+    'formation_planner.planner',
+    'target_sim.motion',
+    'target_sim.sonar',
+    'auv_bringup.scenario',
+    'auv_bringup.runner',
+    'auv_bringup.metrics',
+)
+
+_PROBE = r"""
+import importlib, json, sys, traceback
+
+def is_ros(name):
+    top = name.split('.')[0]
+    return top == 'rclpy' or top.endswith('_msgs') or top.startswith('rosidl')
+
+out = {}
+for mod in sys.argv[1:]:
+    before = set(sys.modules)
+    try:
+        importlib.import_module(mod)
+        error = None
+    except Exception:
+        error = traceback.format_exc(limit=3)
+    new = sorted(set(sys.modules) - before)
+    out[mod] = {'error': error, 'ros': [n for n in new if is_ros(n)]}
+out['__all__'] = sorted(n for n in sys.modules if is_ros(n))
+print(json.dumps(out))
+"""
+
+
+@pytest.fixture(scope='module')
+def probe():
+    proc = subprocess.run([sys.executable, '-c', _PROBE, *CORE_MODULES], capture_output=True,
+                          text=True, timeout=120, env=dict(os.environ))
+    assert proc.returncode == 0, proc.stderr
+    return json.loads(proc.stdout.strip().splitlines()[-1])
+
+
+def test_probe_detects_ros():
+    """The detector itself: importing rclpy in the probe must be reported."""
+    proc = subprocess.run([sys.executable, '-c', _PROBE, 'rclpy'], capture_output=True,
+                          text=True, timeout=120, env=dict(os.environ))
+    result = json.loads(proc.stdout.strip().splitlines()[-1])
+    if result['rclpy']['error'] is not None:
+        pytest.skip('rclpy is not importable in this environment')
+    assert 'rclpy' in result['rclpy']['ros']
+
+
+@pytest.mark.parametrize('module', CORE_MODULES)
+def test_core_module_imports_without_ros(probe, module):
+    entry = probe[module]
+    assert entry['error'] is None, f'{module} failed to import:\n{entry["error"]}'
+    assert entry['ros'] == [], f'{module} pulled in ROS modules: {entry["ros"]}'
+
+
+def test_no_ros_module_loaded_at_all(probe):
+    assert probe['__all__'] == []
