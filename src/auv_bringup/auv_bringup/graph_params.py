@@ -1,9 +1,12 @@
-"""From a :class:`~auv_bringup.scenario.Scenario` to the core configuration objects.
+"""From a :class:`~auv_bringup.scenario.Scenario` to node parameters and core configs.
 
-:func:`build_configs` is the one place where scenario keys become model, controller,
-planner, target and sonar configurations. The monolithic runner calls it directly; the
-node graph gets the same values through a ROS 2 parameter file (:func:`write_params`),
-so the two run on identical numbers. Pure module (no ROS imports).
+:func:`node_flat_params` is the one place where scenario keys become the flat
+parameter dicts of the nodes (``/auvN/dynamics_sim``, ``/auvN/lq_controller``,
+``/auvN/formation_planner``, ``/target_sim``, ``/sim_clock``). The node graph gets them
+through a ROS 2 parameter file (:func:`write_params`); the monolithic runner passes the
+very same dicts through the same ``params.build`` functions the nodes call
+(:func:`build_configs`), so the graph and the runner are configured identically by
+construction. Pure module (no ROS imports).
 """
 
 from __future__ import annotations
@@ -13,30 +16,33 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+import yaml
 
 from auv_bringup.scenario import Scenario
-from auv_dynamics_sim.model import RemusParams, load_params
+from auv_dynamics_sim import params as dyn_params
+from auv_dynamics_sim.params_spec import ParamSpec
 from auv_dynamics_sim.util import find_config
-from auv_lq_controller.lq import ControllerConfig
-from formation_planner.estimator import EstimatorConfig
+from auv_lq_controller import params as ctrl_params
+from formation_planner import params as plan_params
 from formation_planner.formation import Formation, line_abreast, search_triangle
-from formation_planner.planner import PlannerConfig
-from target_sim.motion import TargetConfig
-from target_sim.sonar import SonarConfig
+from target_sim import params as tgt_params
+
+NODES_PER_VEHICLE = (('auv_dynamics_sim', 'dynamics_sim'),
+                     ('auv_lq_controller', 'lq_controller'),
+                     ('formation_planner', 'formation_planner'))
 
 
 @dataclass(frozen=True)
 class RunConfig:
-    """Everything a run needs, built from one scenario."""
+    """Everything a run needs, built from one scenario through the nodes' builders."""
 
-    vehicle_params: RemusParams
-    params_file: Path
+    vehicle_params: object            # RemusParams
     initial_states: np.ndarray        # (N, 6)
     substeps: int
     controllers: tuple                # ControllerConfig per vehicle
     planners: tuple                   # PlannerConfig per vehicle
-    target: TargetConfig
-    sonar: SonarConfig
+    target: object                    # TargetConfig
+    sonar: object                     # SonarConfig
     seed: int
     L: float
     W: float
@@ -53,66 +59,148 @@ def _formation(spec: dict, n: int, W: float, name: str) -> Formation:
     return Formation(name, tuple((float(a), float(c)) for a, c in spec['slots'][:n]))
 
 
+def formations(sc: Scenario) -> tuple[Formation, Formation]:
+    """(search, track) formations of a scenario, sized to its number of vehicles."""
+    f = sc.data['formation']
+    n = sc.n_vehicles
+    return (_formation(f['search'], n, float(f['W']), 'search'),
+            _formation(f['track'], n, float(f['W']), 'track'))
+
+
 def vehicle_params_path(sc: Scenario) -> Path:
     """The vehicle parameter file of a scenario (relative names are looked up in config/)."""
     name = sc.data['vehicle']['params_file']
     p = Path(name)
     if p.is_absolute() or p.is_file():
-        return p
+        return p.resolve()
     rel = sc.path.parent / name
-    return rel if rel.is_file() else find_config(name)
+    return rel.resolve() if rel.is_file() else find_config(name)
+
+
+def initial_states(sc: Scenario) -> np.ndarray:
+    """(N, 6): every vehicle in its search slot relative to the lead's start position, on
+    the search heading, at ``formation.initial_speed``."""
+    f = sc.data['formation']
+    search, _ = formations(sc)
+    heading = math.radians(float(f['search_heading_deg']))
+    ch, sh = math.cos(heading), math.sin(heading)
+    x0 = np.zeros((sc.n_vehicles, 6))
+    for i, (along, cross) in enumerate(search.slots[:sc.n_vehicles]):
+        x0[i] = [float(f['initial_speed']), 0.0, 0.0,
+                 float(f['lead_start'][0]) + along * ch - cross * sh,
+                 float(f['lead_start'][1]) + along * sh + cross * ch, heading]
+    return x0
+
+
+def _flat_slots(form: Formation) -> list:
+    return [float(v) for slot in form.slots for v in slot]
+
+
+def node_flat_params(sc: Scenario, mode: str = 'lockstep', rtf: float = 1.0) -> dict:
+    """``{node fqn: flat parameter dict}`` for every node of the scenario's graph."""
+    d = sc.data
+    n = sc.n_vehicles
+    f, c, s, t, e = (d['formation'], d['controller'], d['sonar'], d['target'],
+                     d['estimator'])
+    search, track = formations(sc)
+    x0 = initial_states(sc)
+    vehicle = {'params_file': str(vehicle_params_path(sc)), 'profile': d['vehicle']['profile'],
+               'fins': d['vehicle']['fins']}
+    common = {'dt': sc.dt, 'mode': mode}
+    out: dict = {}
+    for i in range(n):
+        ns = f'/auv{i}'
+        out[f'{ns}/dynamics_sim'] = {'index': i, **common, 'substeps': d['time']['substeps'],
+                                     **vehicle, 'initial_state': x0[i].tolist()}
+        out[f'{ns}/lq_controller'] = {
+            'index': i, **common, **vehicle, 'Q': list(c['Q_diag']), 'R': list(c['R_diag']),
+            'law': c['law'], 'gain_policy': c['gain_policy'], 'sched_on': c['sched_on'],
+            'sched_heading_deg': c['sched_heading_deg'], 'sched_speed': c['sched_speed'],
+            'range_gain': c['range_gain'], 'uss': c['uss'], 'mask': c['mask'],
+            'along_gain': c['along_gain'], 'ki': c['ki'],
+            'integral_limit': c['integral_limit']}
+        out[f'{ns}/formation_planner'] = {
+            'index': i, **common, 'n_vehicles': n, 'L': f['L'], 'track_spacing': f['W'],
+            'search_slots': _flat_slots(search), 'track_slots': _flat_slots(track),
+            'search_heading': math.radians(f['search_heading_deg']),
+            'search_speed': f['search_speed'], 'search_origin': list(f['lead_start']),
+            'default_target_speed': f['search_speed'], 'lookahead': f['lookahead'],
+            'estimator_method': e['method'], 'estimator_q': e['q'],
+            'range_noise_std': s['range_noise_std'],
+            'bearing_noise_std': math.radians(s['bearing_noise_std_deg'])}
+    out['/target_sim'] = {
+        **common, 'n_vehicles': n, 'seed': sc.seed, 'x0': t['x0'], 'y0': t['y0'],
+        'heading0': math.radians(t['heading_deg']), 'speed': t['speed'], 'motion': t['mode'],
+        't_turn': t['t_turn'], 'heading2': math.radians(t['heading2_deg']),
+        'max_turn_rate': math.radians(t['max_turn_rate_deg']),
+        'waypoints': [float(v) for p in t['waypoints'] for v in p],
+        'waypoint_radius': t['acceptance_radius'],
+        'detection_radius': s['detection_radius'], 'range_noise_std': s['range_noise_std'],
+        'bearing_noise_std': math.radians(s['bearing_noise_std_deg']),
+        'p_detect': s['p_detect'], 'ping_interval_steps': s['ping_interval']}
+    out['/sim_clock'] = {**common, 'n_steps': sc.n_steps, 'n_vehicles': n, 'rtf': float(rtf)}
+    specs = _specs()
+    return {k: dyn_params.coerce_numbers(specs[k.rsplit('/', 1)[1]], v)
+            for k, v in out.items()}
+
+
+def _specs() -> dict[str, list[ParamSpec]]:
+    return {'dynamics_sim': dyn_params.SPECS, 'lq_controller': ctrl_params.SPECS,
+            'formation_planner': plan_params.SPECS, 'target_sim': tgt_params.SPECS,
+            'sim_clock': dyn_params.CLOCK_SPECS}
 
 
 def build_configs(sc: Scenario) -> RunConfig:
-    """Core configurations of every node of a scenario (raises ValueError on bad values)."""
-    d = sc.data
+    """Core configurations of a scenario, through the nodes' own ``params.build``."""
+    flat = node_flat_params(sc)
     n = sc.n_vehicles
-    f = d['formation']
-    ppath = vehicle_params_path(sc)
-    params = load_params(ppath, profile=d['vehicle']['profile'], fins=d['vehicle']['fins'])
-    c = d['controller']
-    ctrl = ControllerConfig.from_diag(
-        [float(v) for v in c['Q_diag']], [float(v) for v in c['R_diag']],
-        law=c['law'], gain_policy=c['gain_policy'],
-        sched_heading_deg=float(c['sched_heading_deg']), sched_speed=float(c['sched_speed']),
-        range_gain=float(c['range_gain']))
-    search = _formation(f['search'], n, float(f['W']), 'search')
-    track = _formation(f['track'], n, float(f['W']), 'track')
-    s = d['sonar']
-    t = d['target']
-    heading = math.radians(float(f['search_heading_deg']))
-    est = EstimatorConfig(range_noise_std=float(s['range_noise_std']),
-                          bearing_noise_std=math.radians(float(s['bearing_noise_std_deg'])))
-    planner = PlannerConfig(
-        n_vehicles=n, L=float(f['L']), track_spacing=float(f['W']),
-        search_formation=search, track_formation=track, search_heading=heading,
-        search_speed=float(f['search_speed']),
-        search_origin=(float(f['lead_start'][0]), float(f['lead_start'][1])),
-        default_target_speed=float(f['search_speed']), estimator=est,
-        lookahead=float(f['lookahead']))
-    target = TargetConfig(
-        x0=float(t['x0']), y0=float(t['y0']), heading0=math.radians(float(t['heading_deg'])),
-        speed=float(t['speed']), mode=t['mode'], t_turn=float(t['t_turn']),
-        heading2=math.radians(float(t['heading2_deg'])),
-        max_turn_rate=math.radians(float(t['max_turn_rate_deg'])),
-        waypoints=tuple((float(a), float(b)) for a, b in t['waypoints']),
-        waypoint_radius=float(t['acceptance_radius']))
-    sonar = SonarConfig(
-        detection_radius=float(s['detection_radius']),
-        range_noise_std=float(s['range_noise_std']),
-        bearing_noise_std=math.radians(float(s['bearing_noise_std_deg'])),
-        p_detect=float(s['p_detect']), ping_interval_steps=int(s['ping_interval']))
-    # initial states: every vehicle in its search slot relative to the lead's start,
-    # on the search heading, at the initial speed
-    x0 = np.zeros((n, 6))
-    ch, sh = math.cos(heading), math.sin(heading)
-    for i, (along, cross) in enumerate(search.slots[:n]):
-        x0[i] = [float(f['initial_speed']), 0.0, 0.0,
-                 f['lead_start'][0] + along * ch - cross * sh,
-                 f['lead_start'][1] + along * sh + cross * ch, heading]
+    params, _, _, substeps = dyn_params.build(flat['/auv0/dynamics_sim'], '/auv0/dynamics_sim')
+    x0 = np.array([dyn_params.build(flat[f'/auv{i}/dynamics_sim'],
+                                    f'/auv{i}/dynamics_sim')[1] for i in range(n)])
+    ctrls = tuple(ctrl_params.build(flat[f'/auv{i}/lq_controller'], f'/auv{i}/lq_controller')
+                  for i in range(n))
+    plans = tuple(plan_params.build(flat[f'/auv{i}/formation_planner'],
+                                    f'/auv{i}/formation_planner') for i in range(n))
+    target, sonar, seed, _ = tgt_params.build(flat['/target_sim'], '/target_sim')
+    search, track = formations(sc)
+    f = sc.data['formation']
     return RunConfig(
-        vehicle_params=params, params_file=ppath, initial_states=x0,
-        substeps=int(d['time']['substeps']), controllers=tuple([ctrl] * n),
-        planners=tuple([planner] * n), target=target, sonar=sonar, seed=sc.seed,
-        L=float(f['L']), W=float(f['W']), track_slots=np.array(track.slots[:n], float),
+        vehicle_params=params, initial_states=x0, substeps=substeps, controllers=ctrls,
+        planners=plans, target=target, sonar=sonar, seed=seed, L=float(f['L']),
+        W=float(f['W']), track_slots=np.array(track.slots[:n], float),
         search_slots=np.array(search.slots[:n], float))
+
+
+def write_params(sc: Scenario, out: Path, mode: str = 'lockstep', rtf: float = 1.0,
+                 record: bool = True) -> Path:
+    """Write ``out/params.yaml`` (ROS 2 params file) and ``out/nodes.txt``.
+
+    ``nodes.txt`` has one node per line: ``<pkg> <exe> <namespace> <name>``; the launcher
+    starts them in that order. The file is validated through every node's builder first,
+    so a bad scenario fails here, before any node starts.
+    """
+    build_configs(sc)                      # validate everything before writing
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    flat = node_flat_params(sc, mode=mode, rtf=rtf)
+    doc = {k: {'ros__parameters': {**v, 'use_sim_time': True}} for k, v in flat.items()}
+    if record:
+        doc['/recorder'] = {'ros__parameters': {
+            'output': str((out / 'bag').resolve()), 'use_sim_time': True, 'seed': sc.seed,
+            'config_files': [str(sc.path.resolve()), str(vehicle_params_path(sc))]}}
+        doc['/sim_clock']['ros__parameters']['extra_ready'] = ['/recorder']
+    header = (f'# ROS 2 parameters of {sc.name} ({sc.path}), {sc.n_vehicles} vehicles, '
+              f'{mode}; generated by make_params\n')
+    p = out / 'params.yaml'
+    p.write_text(header + yaml.safe_dump(doc, sort_keys=False, default_flow_style=None,
+                                         width=99))
+    lines = []
+    for i in range(sc.n_vehicles):
+        for pkg, exe in NODES_PER_VEHICLE:
+            lines.append(f'{pkg} {exe} /auv{i} {exe}')
+    lines.append('target_sim target_sim / target_sim')
+    if record:
+        lines.append('auv_bringup recorder / recorder')
+    lines.append('auv_dynamics_sim sim_clock / sim_clock')
+    (out / 'nodes.txt').write_text('\n'.join(lines) + '\n')
+    return p

@@ -111,6 +111,16 @@ SCHEMA: dict[str, dict[str, tuple]] = {
         'range_gain': (_nonneg, 5.0),
         'sched_heading_deg': (_pos, 10.0),
         'sched_speed': (_pos, 0.25),
+        'sched_on': (_choice('reference', 'state'), 'reference'),
+        'mask': (_choice('auto', 'true', 'false'), 'auto'),
+        'uss': (_nonneg, 0.0),
+        'along_gain': (_nonneg, 5.0),
+        'ki': (_nonneg, 0.5),
+        'integral_limit': (_nonneg, 5.0),
+    },
+    'estimator': {
+        'method': (_choice('finite_difference', 'kalman'), 'finite_difference'),
+        'q': (_nonneg, 0.01),
     },
     'formation': {
         'n_vehicles': (_int_pos, 3),
@@ -342,6 +352,7 @@ def main(argv=None) -> int:
     ap.add_argument('--mode', choices=('lockstep', 'realtime'), default='lockstep')
     ap.add_argument('--rtf', type=float, default=1.0, help='real-time factor (realtime)')
     ap.add_argument('--out', required=True, help='output folder')
+    ap.add_argument('--no-record', action='store_true', help='no recorder node')
     args = ap.parse_args(argv)
     try:
         if args.vehicles is not None and args.vehicles < 1:
@@ -350,7 +361,8 @@ def main(argv=None) -> int:
             raise ScenarioError(f'--rtf: expected a positive number, found {args.rtf}')
         sc = load_scenario(args.scenario, n_vehicles=args.vehicles, duration=args.duration)
         from auv_bringup.graph_params import write_params
-        write_params(sc, Path(args.out), mode=args.mode, rtf=args.rtf)
+        write_params(sc, Path(args.out), mode=args.mode, rtf=args.rtf,
+                     record=not args.no_record)
     except (ScenarioError, ValueError, FileNotFoundError) as exc:
         print(f'make_params: {exc}', file=sys.stderr)
         return 2
