@@ -26,6 +26,15 @@ CORE_MODULES = (
     'auv_bringup.scenario',
     'auv_bringup.runner',
     'auv_bringup.metrics',
+    'auv_bringup.graph_params',
+    'auv_bringup.plots',
+    'auv_bringup.analyze',
+    'auv_bringup.bench',
+    'auv_dynamics_sim.params_spec',
+    'auv_dynamics_sim.params',
+    'auv_lq_controller.params',
+    'formation_planner.params',
+    'target_sim.params',
 )
 
 _PROBE = r"""
