@@ -21,6 +21,7 @@ CORE_MODULES = (
     'formation_planner.formation',
     'formation_planner.modes',
     'formation_planner.planner',
+    'formation_planner.acomms',
     'target_sim.motion',
     'target_sim.sonar',
     'auv_bringup.scenario',

@@ -48,6 +48,8 @@ class RunConfig:
     W: float
     track_slots: np.ndarray           # (N, 2)
     search_slots: np.ndarray          # (N, 2)
+    channels: tuple = ()              # ChannelConfig per receiving vehicle
+    failures: tuple = ()              # validated scenario failures (dicts)
 
 
 def _formation(spec: dict, n: int, W: float, name: str) -> Formation:
@@ -102,6 +104,16 @@ def node_flat_params(sc: Scenario, mode: str = 'lockstep', rtf: float = 1.0) -> 
     n = sc.n_vehicles
     f, c, s, t, e = (d['formation'], d['controller'], d['sonar'], d['target'],
                      d['estimator'])
+    a, p = d['acomms'], d['peers']
+    links = {
+        'seed': sc.seed, 'peer_timeout': p['lost_timeout'], 'stale_timeout': p['stale_timeout'],
+        'startup_grace': p['startup_grace'], 'slot_policy': p['slot_policy'],
+        'acomms_enabled': a['enabled'], 'acomms_sound_speed': a['sound_speed'],
+        'acomms_modem_latency': a['modem_latency'],
+        'acomms_max_range': a['max_range'] if math.isfinite(a['max_range']) else 0.0,
+        'acomms_loss_prob': a['loss_prob'], 'acomms_loss_range_exponent':
+            a['loss_range_exponent'], 'acomms_min_interval': a['min_interval'],
+        'acomms_max_bytes': a['max_bytes'], 'acomms_oversize': a['oversize']}
     search, track = formations(sc)
     x0 = initial_states(sc)
     vehicle = {'params_file': str(vehicle_params_path(sc)), 'profile': d['vehicle']['profile'],
@@ -127,7 +139,7 @@ def node_flat_params(sc: Scenario, mode: str = 'lockstep', rtf: float = 1.0) -> 
             'default_target_speed': f['search_speed'], 'lookahead': f['lookahead'],
             'estimator_method': e['method'], 'estimator_q': e['q'],
             'range_noise_std': s['range_noise_std'],
-            'bearing_noise_std': math.radians(s['bearing_noise_std_deg'])}
+            'bearing_noise_std': math.radians(s['bearing_noise_std_deg']), **links}
     out['/target_sim'] = {
         **common, 'n_vehicles': n, 'seed': sc.seed, 'x0': t['x0'], 'y0': t['y0'],
         'heading0': math.radians(t['heading_deg']), 'speed': t['speed'], 'motion': t['mode'],
@@ -161,6 +173,8 @@ def build_configs(sc: Scenario) -> RunConfig:
                   for i in range(n))
     plans = tuple(plan_params.build(flat[f'/auv{i}/formation_planner'],
                                     f'/auv{i}/formation_planner') for i in range(n))
+    chans = tuple(plan_params.build_channel(flat[f'/auv{i}/formation_planner'],
+                                            f'/auv{i}/formation_planner') for i in range(n))
     target, sonar, seed, _ = tgt_params.build(flat['/target_sim'], '/target_sim')
     search, track = formations(sc)
     f = sc.data['formation']
@@ -168,7 +182,8 @@ def build_configs(sc: Scenario) -> RunConfig:
         vehicle_params=params, initial_states=x0, substeps=substeps, controllers=ctrls,
         planners=plans, target=target, sonar=sonar, seed=seed, L=float(f['L']),
         W=float(f['W']), track_slots=np.array(track.slots[:n], float),
-        search_slots=np.array(search.slots[:n], float))
+        search_slots=np.array(search.slots[:n], float), channels=chans,
+        failures=tuple(dict(x) for x in sc.data['failures']))
 
 
 def write_params(sc: Scenario, out: Path, mode: str = 'lockstep', rtf: float = 1.0,

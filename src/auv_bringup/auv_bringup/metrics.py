@@ -32,6 +32,7 @@ class Histories:
     L, W : desired lead range (m) and tracking spacing (m).
     thrust_max, rudder_max : actuator limits (N, rad).
     track_slots : (N, 2) (along, cross) track slot per vehicle index (for neighbours).
+    alive : (n, N) bool or None, vehicle up (publishing, controlled) at t_k; None = all.
     """
 
     t: np.ndarray
@@ -47,6 +48,7 @@ class Histories:
     rudder_max: float = float(np.radians(15.0))
     track_slots: np.ndarray | None = None
     extra: dict = field(default_factory=dict)
+    alive: np.ndarray | None = None
 
     @property
     def n_vehicles(self) -> int:
@@ -90,13 +92,19 @@ def neighbour_pairs(track_slots: np.ndarray) -> list[tuple[int, int]]:
     return [(int(order[i]), int(order[i + 1])) for i in range(len(order) - 1)]
 
 
-def compute_metrics(h: Histories) -> dict:
+def compute_metrics(h: Histories, links: dict | None = None) -> dict:
     """Metrics of a run (plain dict, JSON-ready).
 
     Per vehicle: steady-state range error to its reference (eq 6.11), settling time of that
     error after the mode switch, control effort (integral of thrust, N s, and of rudder^2,
     rad^2 s), fraction of steps at an actuator limit. Group: mode switch time, lead range to
     the target vs L, neighbour spacing vs W.
+
+    With ``h.alive`` (vehicle losses), a vehicle's own figures cover the steps it was up,
+    and ``formation`` (:func:`formation_metrics`) follows the vehicles that are up and how
+    they re-form.  ``links`` (acoustic link counters ``{'j->i': {...}}``, e.g.
+    :attr:`auv_bringup.runner.RunResult.links`) adds the key ``links``
+    (:func:`link_metrics`).  Every other key is computed as without them.
     """
     t = np.asarray(h.t, float)
     n = h.n_vehicles
@@ -108,23 +116,31 @@ def compute_metrics(h: Histories) -> dict:
     switch_time = float(t[np.argmax(tracking)]) if np.any(tracking) else None
     t_start = switch_time if switch_time is not None else float(t[0])
 
+    alive = (np.ones((len(t), n), bool) if h.alive is None
+             else np.asarray(h.alive, bool))
     vehicles = []
     for i in range(n):
+        # a vehicle's own figures over the steps it was up (all of them without failures)
+        up = alive[:, i]
+        ti = t[up]
+        err_i = range_err[up, i]
         thrust = h.tau[:, i, 0]
         rudder = h.tau[:, i, 1]
         sat = ((thrust <= 1e-9) | (thrust >= h.thrust_max - 1e-9)
-               | (np.abs(rudder) >= h.rudder_max - 1e-9))
+               | (np.abs(rudder) >= h.rudder_max - 1e-9))[up]
         mode_i = h.mode[:, i]
         sw = np.nonzero(mode_i == 1)[0]
+        after = ti >= t_start
         vehicles.append({
             'index': i,
-            'range_error_steady_m': _steady(range_err[:, i], t, t_start),
-            'range_error_final_m': float(range_err[-1, i]),
-            'range_error_max_after_switch_m': float(np.max(range_err[t >= t_start, i])),
-            'settling_time_s': settling_time(range_err[:, i], t, t_start),
+            'range_error_steady_m': _steady(err_i, ti, t_start),
+            'range_error_final_m': float(err_i[-1]) if len(err_i) else float('nan'),
+            'range_error_max_after_switch_m': float(np.max(err_i[after]))
+            if np.any(after) else float('nan'),
+            'settling_time_s': settling_time(err_i, ti, t_start),
             'thrust_integral_Ns': float(np.sum(thrust) * dt),
             'rudder_sq_integral_rad2s': float(np.sum(rudder ** 2) * dt),
-            'saturated_fraction': float(np.mean(sat)),
+            'saturated_fraction': float(np.mean(sat)) if len(sat) else float('nan'),
             'mode_switch_time_s': float(t[sw[0]]) if len(sw) else None,
             'final_speed_mps': float(h.x[-1, i, 0]),
         })
@@ -143,7 +159,7 @@ def compute_metrics(h: Histories) -> dict:
                 'steady_error_m': _steady(d - h.W, t, t_start),
                 'final_m': float(d[-1]),
             }
-    return {
+    out = {
         'n_vehicles': n,
         'duration_s': float(t[-1] - t[0]) if len(t) else 0.0,
         'dt_s': dt,
@@ -158,7 +174,99 @@ def compute_metrics(h: Histories) -> dict:
         'lead_range_settling_time_s': settling_time(lead_dev, t, t_start),
         'spacing': spacing,
         'vehicles': vehicles,
+        'formation': formation_metrics(h, t, t_start, lead_dev, alive),
     }
+    if links is not None:
+        out['links'] = link_metrics(links)
+    return out
+
+
+def alive_spacing_error(h: Histories, alive: np.ndarray) -> np.ndarray:
+    """(n,) m: worst neighbour spacing error among the alive vehicles at each step.
+
+    With m vehicles up the expected formation is the compact set of the first m track
+    slots (``track_slots``; what :func:`formation_planner.formation.reform_slots` assigns,
+    possibly mirrored).  The alive vehicles are ordered by their cross-track coordinate in
+    the target's frame (x along the target heading), the slots by their cross offset;
+    for consecutive ones the error is ``| |p_a - p_b| - |o_a - o_b| |`` (W for a line
+    abreast), the worse of the set and its mirror image being forgiven (the smaller of
+    the two maxima).  Needs only positions, target and ``alive``, so a bag gives the same
+    figure as the runner.  0 with fewer than two vehicles up; NaN without slots.
+    """
+    n_t, n = alive.shape
+    if h.track_slots is None:
+        return np.full(n_t, np.nan)
+    slots = np.asarray(h.track_slots, float)
+    pos = h.x[:, :, 3:5]
+    psi = h.target[:, 2]
+    normal = np.stack([-np.sin(psi), np.cos(psi)], axis=1)            # (n, 2), to port
+    expected = {}
+    err = np.zeros(n_t)
+    for k in range(n_t):
+        up = np.nonzero(alive[k])[0]
+        m = len(up)
+        if m < 2:
+            continue
+        if m not in expected:
+            o = slots[:m][np.argsort(slots[:m, 1], kind='stable')]
+            d0 = np.linalg.norm(np.diff(o, axis=0), axis=1)
+            expected[m] = (d0, d0[::-1])
+        order = up[np.argsort(pos[k, up] @ normal[k], kind='stable')]
+        d = np.linalg.norm(np.diff(pos[k, order], axis=0), axis=1)
+        err[k] = float(min(np.max(np.abs(d - d0)) for d0 in expected[m]))
+    return err
+
+
+def formation_metrics(h: Histories, t: np.ndarray, t_start: float, lead_dev: np.ndarray,
+                      alive: np.ndarray, tol: float = SETTLE_TOL) -> dict:
+    """The formation of the vehicles that are up, and how it re-forms after a change.
+
+    ``changes``: one entry per step at which the alive set changed (a vehicle went down
+    or came back), with ``reform_time_s`` = time from the change until both the lead
+    range error ``|range(lead) - L|`` (lead = ``h.lead``) and the worst alive neighbour
+    spacing error (:func:`alive_spacing_error`) stay within ``tol`` up to the next change
+    or the end (NaN: never), measured from the later of the change and the mode switch.
+    """
+    sp = alive_spacing_error(h, alive)
+    worst = np.maximum(np.abs(lead_dev), sp)
+    changes = []
+    idx = [k for k in range(1, len(t)) if np.any(alive[k] != alive[k - 1])]
+    if len(t) and not np.all(alive[0]):
+        idx = [0] + idx
+    for c, k in enumerate(idx):
+        end = idx[c + 1] if c + 1 < len(idx) else len(t)
+        win = slice(k, end)
+        tc = float(t[k])
+        t0 = max(tc, t_start)
+        down = [int(i) for i in np.nonzero(~alive[k])[0]
+                if k == 0 or alive[k - 1, i]]
+        back = [int(i) for i in np.nonzero(alive[k])[0] if k > 0 and not alive[k - 1, i]]
+        changes.append({
+            't_s': tc, 'down': down, 'back': back,
+            'alive': [int(i) for i in np.nonzero(alive[k])[0]],
+            'lead_before': int(h.lead[k - 1]) if k else None,
+            'lead_after': int(h.lead[end - 1]),
+            'reform_time_s': settling_time(worst[win], t[win], t0, tol) + (t0 - tc),
+            'lead_range_error_end_m': float(lead_dev[end - 1]),
+            'spacing_error_max_end_m': float(sp[end - 1]),
+        })
+    return {
+        'alive_final': [int(i) for i in np.nonzero(alive[-1])[0]] if len(t) else [],
+        'reform_tol_m': tol,
+        'lead_range_error_final_m': float(lead_dev[-1]) if len(t) else float('nan'),
+        'spacing_error_max_final_m': float(sp[-1]) if len(t) else float('nan'),
+        'spacing_error_max_steady_m': _steady(sp, t, t_start),
+        'spacing_error_max_after_switch_m': float(np.max(sp[t >= t_start]))
+        if np.any(t >= t_start) else float('nan'),
+        'changes': changes,
+    }
+
+
+def link_metrics(links: dict) -> dict:
+    """``{'per_link': {'j->i': counters}, 'total': summed counters}``."""
+    from formation_planner.acomms import total_counters
+    return {'per_link': {k: dict(v) for k, v in links.items()},
+            'total': total_counters(links)}
 
 
 def summary_lines(m: dict) -> list[str]:

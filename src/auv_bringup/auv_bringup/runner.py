@@ -5,6 +5,21 @@ semantics") and the speed ceiling the graph is compared against.  For every step
 sonar from the current states, planners with what they heard of the others at step k-1,
 controllers, then one RK4 step of every vehicle and of the target.
 
+What planner i hears goes through its receiver's
+:class:`~formation_planner.acomms.AcousticChannel` (scenario ``acomms``; disabled =
+perfect links: exactly the step k-1 messages, as without a channel).  Scenario
+``failures``: from ``t`` a vehicle's planner and controller stop (it publishes nothing,
+so nobody hears it; its hull drifts with zero thrust and rudder, or its state freezes,
+``motion``), until ``rejoin``, when its planner restarts fresh (new planner and an empty
+receiver: no estimate, search mode until it hears a peer in track mode) and its
+controller resumes with the gain it had.  (A *fresh* seed tracker would linearise once,
+at the first state it sees -- a drifting, spinning hull -- and with that fixed gain the
+vehicle does not recover; a restarted controller node needs the straight-line point or
+the scheduled policy.)  Per step the
+runner records who is alive, the lead as seen by the lowest-index alive vehicle (LEAD,
+used by the metrics) and by every vehicle, the slot offset each vehicle steers to, each
+planner's target estimate and its 1-sigma uncertainty, and at the end the link counters.
+
 Usage::
 
     run_scenario [scenario1|path.yaml] [--vehicles N] [--duration S] [--out DIR]
@@ -39,6 +54,11 @@ class RunResult:
     gains: list                  # per vehicle: list of (t, K (2x6), x_lin (6,))
     events: list                 # (t, index, text)
     wall_time_s: float
+    leads: np.ndarray | None = None        # (n, N) lead as seen by each planner, -1 = down
+    target_est: np.ndarray | None = None   # (n, N, 2) each planner's target estimate (NaN)
+    target_std: np.ndarray | None = None   # (n, N) its 1-sigma position std, m (NaN)
+    links: dict | None = None              # {'j->i': counters} of the acoustic channel
+    slot_offset: np.ndarray | None = None  # (n, N, 2) (along, cross) slot each steers to
 
     @property
     def real_time_factor(self) -> float:
@@ -51,6 +71,7 @@ def run(sc: Scenario, progress: bool = False) -> RunResult:
     from auv_bringup.graph_params import build_configs
     from auv_dynamics_sim.model import rk4_step
     from auv_lq_controller.lq import LQTracker
+    from formation_planner.acomms import AcousticChannel
     from formation_planner.planner import FormationPlanner
     from target_sim.motion import TargetModel
     from target_sim.sonar import SonarModel
@@ -65,6 +86,8 @@ def run(sc: Scenario, progress: bool = False) -> RunResult:
     sonar = SonarModel(cfg.sonar, cfg.seed)
     planners = [FormationPlanner(cfg.planners[i], i) for i in range(n_veh)]
     trackers = [LQTracker(cfg.controllers[i], params) for i in range(n_veh)]
+    channels = [AcousticChannel(cfg.channels[i], i) for i in range(n_veh)]
+    failures = cfg.failures
 
     T = np.zeros(n)
     X = np.zeros((n, n_veh, 6))
@@ -73,6 +96,12 @@ def run(sc: Scenario, progress: bool = False) -> RunResult:
     TGT = np.zeros((n, 4))
     MODE = np.zeros((n, n_veh), dtype=np.int8)
     LEAD = np.zeros(n, dtype=np.int16)
+    LEADS = np.full((n, n_veh), -1, dtype=np.int16)
+    ALIVE = np.ones((n, n_veh), dtype=bool)
+    SLOT = np.zeros((n, n_veh, 2))
+    TEST = np.full((n, n_veh, 2), np.nan)
+    TSTD = np.full((n, n_veh), np.nan)
+    zero_tau = np.zeros(2)
     gains = [[] for _ in range(n_veh)]
     events = []
     heard: dict = {}
@@ -86,8 +115,23 @@ def run(sc: Scenario, progress: bool = False) -> RunResult:
         sent = {}
         for i in range(n_veh):
             xi = x[i]
+            up = _failure_of(failures, i, t) is None
+            ALIVE[k, i] = up
+            if not up:
+                if k == 0 or ALIVE[k - 1, i]:
+                    events.append((t, i, 'vehicle down: planner and controller stopped'))
+                X[k, i] = xi
+                XREF[k, i] = XREF[k - 1, i] if k else xi
+                MODE[k, i] = MODE[k - 1, i] if k else 0
+                SLOT[k, i] = SLOT[k - 1, i] if k else 0.0
+                continue
+            if k > 0 and not ALIVE[k - 1, i]:
+                planners[i] = FormationPlanner(cfg.planners[i], i)
+                channels[i].reset()
+                events.append((t, i, 'vehicle back: planner restarted, controller resumed'))
             contacts = sonar.measure(k, t, i, xi[3], xi[4], xi[5], xt, yt)
-            peers = {j: m for j, m in heard.items() if j != i}
+            peers = channels[i].receive(k, t, (xi[3], xi[4]),
+                                        {j: m for j, m in heard.items() if j != i})
             out = planners[i].step(t, xi, contacts, peers)
             sent[i] = out.broadcast
             tau = trackers[i].step(t, xi, out.x_ref)
@@ -99,10 +143,20 @@ def run(sc: Scenario, progress: bool = False) -> RunResult:
             TAU[k, i] = tau
             XREF[k, i] = out.x_ref
             MODE[k, i] = 1 if out.mode == 'track' else 0
-            if i == 0:
-                LEAD[k] = out.lead_index
+            LEADS[k, i] = out.lead_index
+            SLOT[k, i] = out.slot_offset
+            if out.target is not None:
+                TEST[k, i] = (out.target.x, out.target.y)
+                std = out.target.position_std
+                if std is not None:
+                    TSTD[k, i] = std
+        up = np.nonzero(ALIVE[k])[0]
+        LEAD[k] = LEADS[k, up[0]] if len(up) else (LEAD[k - 1] if k else 0)
         for i in range(n_veh):
-            x[i] = rk4_step(x[i], TAU[k, i], dt, params, cfg.substeps)
+            if ALIVE[k, i]:
+                x[i] = rk4_step(x[i], TAU[k, i], dt, params, cfg.substeps)
+            elif _failure_of(failures, i, t)['motion'] == 'drift':
+                x[i] = rk4_step(x[i], zero_tau, dt, params, cfg.substeps)
         target.step(dt)
         heard = sent
         if progress and time.perf_counter() - last_print > 2.0:
@@ -112,21 +166,41 @@ def run(sc: Scenario, progress: bool = False) -> RunResult:
                   f'({100.0 * (k + 1) / n:5.1f} %)  real-time factor {rtf:7.1f}',
                   file=sys.stderr, flush=True)
     wall = time.perf_counter() - wall0
+    links = {}
+    for ch in channels:
+        links.update(ch.counters())
     h = Histories(t=T, x=X, tau=TAU, x_ref=XREF, target=TGT, mode=MODE, lead=LEAD,
                   L=cfg.L, W=cfg.W, thrust_max=params.thrust_max,
-                  rudder_max=params.rudder_max, track_slots=cfg.track_slots)
+                  rudder_max=params.rudder_max, track_slots=cfg.track_slots,
+                  alive=ALIVE)
     return RunResult(scenario=sc, histories=h, x_final=np.array(x),
                      n_relin=np.array([tr.n_relin for tr in trackers]), gains=gains,
-                     events=events, wall_time_s=wall)
+                     events=events, wall_time_s=wall, leads=LEADS, target_est=TEST,
+                     target_std=TSTD, links=links, slot_offset=SLOT)
+
+
+def _failure_of(failures, i: int, t: float):
+    """The failure of vehicle ``i`` in force at time ``t`` (s), or None."""
+    for f in failures:
+        if f['vehicle'] == i and f['t'] <= t + 1e-9 and (
+                f['rejoin'] is None or t + 1e-9 < f['rejoin']):
+            return f
+    return None
 
 
 def save(result: RunResult, out: Path) -> dict:
     """Write histories.npz, histories.csv and metrics.json into ``out``; return metrics."""
     out.mkdir(parents=True, exist_ok=True)
     h = result.histories
+    extra = {}
+    for name, arr in (('alive', h.alive), ('slot_offset', result.slot_offset),
+                      ('leads', result.leads), ('target_est', result.target_est),
+                      ('target_std', result.target_std)):
+        if arr is not None:
+            extra[name] = arr
     np.savez_compressed(out / 'histories.npz', t=h.t, x=h.x, tau=h.tau, x_ref=h.x_ref,
                         target=h.target, mode=h.mode, lead=h.lead, x_final=result.x_final,
-                        L=h.L, W=h.W, track_slots=h.track_slots)
+                        L=h.L, W=h.W, track_slots=h.track_slots, **extra)
     n_veh = h.n_vehicles
     cols = ['t', 'target_X', 'target_Y', 'target_psi', 'target_speed']
     for i in range(n_veh):
@@ -137,7 +211,7 @@ def save(result: RunResult, out: Path) -> dict:
         rows += [h.x[:, i], h.tau[:, i], h.x_ref[:, i, [3, 4, 5, 0]], h.mode[:, i, None]]
     np.savetxt(out / 'histories.csv', np.hstack(rows), delimiter=',', header=','.join(cols),
                comments='', fmt='%.10g')
-    m = compute_metrics(h)
+    m = compute_metrics(h, links=result.links)
     m['scenario'] = result.scenario.name
     m['monolithic_real_time_factor'] = result.real_time_factor
     m['gain_computations'] = [int(c) for c in result.n_relin]

@@ -73,6 +73,23 @@ def _vec(n, elem=_num):
     return check
 
 
+def _bool(v):
+    return isinstance(v, bool)
+
+
+def _pos_or_inf(v):
+    return isinstance(v, (int, float)) and not isinstance(v, bool) and not math.isnan(v) \
+        and v > 0
+
+
+def _grace(v):
+    return v is None or _nonneg(v)
+
+
+def _failures(v):
+    return isinstance(v, list) and all(isinstance(f, dict) for f in v)
+
+
 def _waypoints(v):
     return isinstance(v, list) and len(v) >= 1 and all(_vec(2)(p) for p in v)
 
@@ -85,6 +102,19 @@ _int_pos.expected = 'an integer >= 1'
 _int_nonneg.expected = 'an integer >= 0'
 _str.expected = 'a non-empty string'
 _waypoints.expected = 'a list of [x, y] pairs (m)'
+_bool.expected = 'true or false'
+_pos_or_inf.expected = 'a positive number (m) or .inf (unlimited)'
+_grace.expected = 'a number >= 0 (s), or null (= peers.lost_timeout)'
+_failures.expected = 'a list of mappings {vehicle, t, rejoin, motion}'
+
+# keys of one item of the top-level ``failures`` list: (check, default)
+FAILURE_KEYS: dict[str, tuple] = {
+    'vehicle': (_int_nonneg, REQUIRED),
+    't': (_nonneg, REQUIRED),
+    'rejoin': (lambda v: v is None or _nonneg(v), None),
+    'motion': (_choice('drift', 'freeze'), 'drift'),
+}
+FAILURE_KEYS['rejoin'][0].expected = 'a time (s) after t, or null (never)'
 
 # key: (check, default). REQUIRED marks keys that must be present.
 SCHEMA: dict[str, dict[str, tuple]] = {
@@ -92,6 +122,11 @@ SCHEMA: dict[str, dict[str, tuple]] = {
         'name': (_str, REQUIRED),
         'description': (lambda v: isinstance(v, str), ''),
         'seed': (_int_nonneg, 0),
+        # vehicle losses, [{vehicle: 0, t: 60.0, rejoin: null, motion: drift}]: from t the
+        # vehicle's planner and controller stop (nothing published, nothing heard); its
+        # hull drifts with zero thrust and rudder (or its state freezes), until rejoin (s):
+        # planner restarted, controller resumed (auv_bringup.runner)
+        'failures': (_failures, []),
     },
     'time': {
         'dt': (_pos, REQUIRED),
@@ -162,6 +197,26 @@ SCHEMA: dict[str, dict[str, tuple]] = {
         'bearing_noise_std_deg': (_nonneg, 0.0),
         'p_detect': (_prob, 1.0),
         'ping_interval': (_int_pos, 1),
+    },
+    # acoustic channel between every pair of vehicles (formation_planner.acomms)
+    'acomms': {
+        'enabled': (_bool, False),             # false: perfect links (the thesis)
+        'sound_speed': (_pos, 1500.0),         # m/s
+        'modem_latency': (_nonneg, 0.0),       # s, added to range / sound_speed
+        'max_range': (_pos_or_inf, math.inf),  # m
+        'loss_prob': (_prob, 0.0),             # loss at zero range
+        'loss_range_exponent': (_nonneg, 0.0),  # p = p0 + (1-p0)(r/max_range)^e; 0 = off
+        'min_interval': (_nonneg, 0.0),        # s between one sender's messages (modem rate)
+        'max_bytes': (_int_nonneg, 0),         # bytes per message, 0 = unlimited
+        'oversize': (_choice('truncate', 'drop'), 'truncate'),
+    },
+    # lost and late vehicles (formation_planner.planner)
+    'peers': {
+        'stale_timeout': (_pos, 2.0),          # s: older than this -> 'stale', extrapolated
+        'lost_timeout': (_pos, 6.0),           # s: older than this -> lost, slots re-formed
+        'startup_grace': (_grace, None),       # s: unheard vehicles presumed alive (null =
+                                               # lost_timeout)
+        'slot_policy': (_choice('nearest', 'index'), 'nearest'),
     },
 }
 for _sec in SCHEMA['formation.search'], SCHEMA['formation.track']:
@@ -275,11 +330,86 @@ def validate_data(raw: Any, src: str) -> dict:
             raise ScenarioError(
                 f'{src}: key formation.{which}.slots: expected at least {n} slots '
                 f'(n_vehicles), found {len(f["slots"])}')
+    _check_peers_acomms(src, data)
+    data['failures'] = _check_failures(src, data['failures'], n)
     if data['time']['duration'] < data['time']['dt']:
         raise ScenarioError(
             f'{src}: key time.duration: expected >= time.dt ({data["time"]["dt"]}), found '
             f'{data["time"]["duration"]}')
     return data
+
+
+def loss_free_age(data: dict) -> float:
+    """Largest age (s) of the newest message on a loss-free link of the scenario's channel:
+    ``modem_latency + max(min_interval, dt) + dt`` (+ ``max_range / sound_speed`` when the
+    range is limited); ``dt`` for perfect links."""
+    a = data['acomms']
+    dt = float(data['time']['dt'])
+    if not a['enabled']:
+        return dt
+    age = a['modem_latency'] + max(a['min_interval'], dt) + dt
+    if math.isfinite(a['max_range']):
+        age += a['max_range'] / a['sound_speed']
+    return float(age)
+
+
+def _check_peers_acomms(src: str, data: dict) -> None:
+    p = data['peers']
+    a = data['acomms']
+    if p['stale_timeout'] > p['lost_timeout']:
+        raise ScenarioError(
+            f'{src}: key peers.stale_timeout: expected <= peers.lost_timeout '
+            f'({p["lost_timeout"]}), found {p["stale_timeout"]}')
+    if a['loss_range_exponent'] > 0 and not math.isfinite(a['max_range']):
+        raise ScenarioError(
+            f'{src}: key acomms.max_range: expected a finite range when '
+            f'acomms.loss_range_exponent > 0, found {a["max_range"]!r}')
+    age = loss_free_age(data)
+    if a['enabled'] and p['lost_timeout'] <= age:
+        raise ScenarioError(
+            f'{src}: key peers.lost_timeout: expected > {age:g} s (the age of the newest '
+            f'message on a loss-free link: acomms.modem_latency + max(acomms.min_interval, '
+            f'dt) + dt [+ max_range / sound_speed]), found {p["lost_timeout"]}')
+    if p['startup_grace'] is None:
+        p['startup_grace'] = p['lost_timeout']
+
+
+def _check_failures(src: str, given: list, n: int) -> list:
+    out = []
+    for i, item in enumerate(given):
+        f = {}
+        label = f'failures[{i}]'
+        for key in item:
+            if key not in FAILURE_KEYS:
+                raise ScenarioError(f'{src}: unknown key {label}.{key}; expected one of: '
+                                    f'{", ".join(sorted(FAILURE_KEYS))}')
+        for key, (check, default) in FAILURE_KEYS.items():
+            if key in item:
+                if not check(item[key]):
+                    raise ScenarioError(f'{src}: key {label}.{key}: expected '
+                                        f'{check.expected}, found {item[key]!r}')
+                f[key] = item[key]
+            elif default is REQUIRED:
+                raise ScenarioError(f'{src}: missing required key {label}.{key}')
+            else:
+                f[key] = default
+        if f['vehicle'] >= n:
+            raise ScenarioError(f'{src}: key {label}.vehicle: expected an integer in '
+                                f'[0, {n - 1}] (formation.n_vehicles), found {f["vehicle"]}')
+        if f['rejoin'] is not None and f['rejoin'] <= f['t']:
+            raise ScenarioError(f'{src}: key {label}.rejoin: expected a time after '
+                                f'{label}.t ({f["t"]}), found {f["rejoin"]}')
+        for j, g in enumerate(out):
+            if g['vehicle'] != f['vehicle']:
+                continue
+            g_end = math.inf if g['rejoin'] is None else g['rejoin']
+            f_end = math.inf if f['rejoin'] is None else f['rejoin']
+            if f['t'] < g_end and g['t'] < f_end:
+                raise ScenarioError(
+                    f'{src}: key {label}.t: expected a failure of vehicle {f["vehicle"]} '
+                    f'outside failures[{j}] ([{g["t"]}, {g_end}] s), found {f["t"]}')
+        out.append(f)
+    return out
 
 
 def load_scenario(name_or_path, n_vehicles: int | None = None,

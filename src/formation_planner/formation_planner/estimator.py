@@ -97,6 +97,14 @@ class TargetEstimate:
             object.__setattr__(self, 'cov', c)
 
     @property
+    def position_std(self) -> float | None:
+        """1-sigma position uncertainty (m): sqrt of the largest eigenvalue of the position
+        block of ``cov``; None without a covariance (finite-difference estimates)."""
+        if self.cov is None:
+            return None
+        return float(math.sqrt(max(0.0, float(np.linalg.eigvalsh(self.cov[:2, :2])[-1]))))
+
+    @property
     def velocity_known(self) -> bool:
         """True when ``speed`` is known (heading may still be None for speed 0)."""
         return self.speed is not None

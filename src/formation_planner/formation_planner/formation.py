@@ -7,17 +7,35 @@ at ``(0, 0)``.
 Slot assignment (section 5: "each vehicle is given a unique number ... that allows for
 the loss of a vehicle, even the 'center' vehicle"): the lowest-index alive vehicle is
 the lead (slot 0) and the other alive vehicles take slots 1, 2, ... in index order, so a
-lost lead is replaced by the next index and the formation stays compact.
+lost lead is replaced by the next index and the formation stays compact
+(:func:`assign_slots`, policy ``'index'``).
+
+That literal rule makes survivors cross over: with the line abreast ``(0, 0), (0, +W),
+(0, -W)``, losing the lead (or the port wing) sends the starboard wing from -W to +W,
+straight through the new lead.  Policy ``'nearest'`` (:func:`reform_slots`) keeps the
+compact set of slots 1 .. m-1 (m survivors) but also allows its mirror image (cross
+offsets negated: the same shape, sides swapped) and assigns the wings to those slots so
+that the sum of squared distances to their *nominal* offsets (full-roster slot i of
+vehicle i, relative to the new lead's nominal slot) is smallest.  Losing the lead then
+moves the port wing to the centre while the starboard wing stays where it is; losing a
+wing moves nobody.  Both rules depend only on the alive set (not on positions), so every
+planner with the same alive set computes the same assignment.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from itertools import permutations
 import math
 from numbers import Integral
 from typing import Iterable
 
-__all__ = ['Formation', 'search_triangle', 'line_abreast', 'assign_slots']
+import numpy as np
+
+__all__ = ['Formation', 'search_triangle', 'line_abreast', 'assign_slots', 'reform_slots',
+           'SLOT_POLICIES']
+
+SLOT_POLICIES = ('index', 'nearest')
 
 
 @dataclass(frozen=True)
@@ -145,3 +163,65 @@ def assign_slots(alive_indices: Iterable[int]) -> dict[int, int]:
             raise ValueError(f'assign_slots: vehicle index expected an integer >= 0, '
                              f'found {i!r}')
     return {int(i): k for k, i in enumerate(sorted(alive))}
+
+
+def reform_slots(formation: Formation, alive_indices: Iterable[int],
+                 policy: str = 'index') -> dict[int, tuple[int, bool]]:
+    """Slot of every alive vehicle under a re-forming policy (see the module docstring).
+
+    Parameters
+    ----------
+    formation : Formation
+        Full-roster formation: slot i is vehicle i's nominal slot (needs more slots than
+        the largest alive index).
+    alive_indices : iterable of int
+        Alive vehicles.
+    policy : str
+        ``'index'`` (:func:`assign_slots`) or ``'nearest'`` (compact set or its mirror
+        image, least squared displacement from the nominal offsets; ties go to the
+        unmirrored set).
+
+    Returns
+    -------
+    dict int -> (int, bool)
+        ``{vehicle: (slot k, mirrored)}``; the offset is ``formation.slots[k]`` with the
+        cross offset negated when ``mirrored``.  The lowest alive index has slot 0.
+    """
+    if policy not in SLOT_POLICIES:
+        raise ValueError(f'reform_slots policy: expected one of {SLOT_POLICIES}, '
+                         f'found {policy!r}')
+    order = formation.assign_slots(alive_indices)
+    alive = sorted(order)
+    if policy == 'index' or len(alive) <= 1:
+        return {i: (k, False) for i, k in order.items()}
+    if alive[-1] >= len(formation):
+        raise ValueError(f'formation {formation.name!r}: policy nearest expected a slot per '
+                         f'roster vehicle (index {alive[-1]}), found {len(formation)} slots')
+    slots = np.array(formation.slots, float)
+    lead, wings = alive[0], alive[1:]
+    nominal = slots[wings] - slots[lead]                      # (m-1, 2)
+    best = None
+    for mirrored in (False, True):
+        cand = slots[1:len(alive)].copy()
+        if mirrored:
+            cand[:, 1] = -cand[:, 1]
+        cost = ((nominal[:, None, :] - cand[None, :, :]) ** 2).sum(axis=2)
+        if len(wings) <= 6:                                   # exact, lexicographic ties
+            perm, total = None, math.inf
+            for p in permutations(range(len(wings))):
+                c = float(sum(cost[w, p[w]] for w in range(len(wings))))
+                if c < total - 1e-9:
+                    perm, total = p, c
+            cols = list(perm)
+        else:
+            from scipy.optimize import linear_sum_assignment
+            rows, cols = linear_sum_assignment(cost)
+            cols = [int(c) for c in cols[np.argsort(rows)]]
+            total = float(cost[np.arange(len(wings)), cols].sum())
+        if best is None or total < best[0] - 1e-9:
+            best = (total, mirrored, cols)
+    _, mirrored, cols = best
+    out = {lead: (0, False)}
+    for w, c in zip(wings, cols):
+        out[w] = (int(c) + 1, mirrored)
+    return out

@@ -8,6 +8,12 @@ Formations are flat double arrays of ``(along, cross)`` pairs in m, slot 0 first
 (``[0.0, 0.0, -10.0, 10.0, -10.0, -10.0]`` = lead, port wing, starboard wing); an
 empty array builds the default shape from the spacings (``search_triangle(n,
 search_along, search_cross)``, ``line_abreast(n, track_spacing)``).  Headings in rad.
+
+Lost and late vehicles: ``stale_timeout`` (t1) and ``peer_timeout`` (t2, lost), 0 = never;
+``slot_policy``.  The acoustic channel of this vehicle's receiver (``acomms_*`` and
+``seed``, :func:`build_channel` -> :class:`~formation_planner.acomms.ChannelConfig`):
+``acomms_enabled`` false = perfect links; ``acomms_max_range`` 0 = unlimited;
+``acomms_max_bytes`` 0 = unlimited.
 """
 
 from __future__ import annotations
@@ -44,6 +50,29 @@ SPECS = [
               min=0.0),
     ParamSpec('startup_grace', 0.0, 'roster vehicles never heard from are presumed alive '
               'this long after the first step', 's', min=0.0),
+    ParamSpec('stale_timeout', 0.0, 'a peer silent for longer is flagged stale and '
+              'extrapolated (0 = never; <= peer_timeout)', 's', min=0.0),
+    ParamSpec('slot_policy', 'index', 'slot re-assignment when the alive set changes: index '
+              '(thesis: slots 1, 2, ... in index order) or nearest (compact set or its '
+              'mirror, least displacement)', choices=('index', 'nearest')),
+    ParamSpec('seed', 0, 'scenario seed (acoustic channel loss draws)', min=0),
+    ParamSpec('acomms_enabled', False, 'acoustic channel model on the received /acomms '
+              'messages (false = perfect links)'),
+    ParamSpec('acomms_sound_speed', 1500.0, 'speed of sound (propagation delay)', 'm/s',
+              min=1e-3),
+    ParamSpec('acomms_modem_latency', 0.0, 'fixed modem latency added to the delay', 's',
+              min=0.0),
+    ParamSpec('acomms_max_range', 0.0, 'maximum link range (0 = unlimited)', 'm', min=0.0),
+    ParamSpec('acomms_loss_prob', 0.0, 'packet loss probability at zero range', min=0.0,
+              max=1.0),
+    ParamSpec('acomms_loss_range_exponent', 0.0, 'loss rising with range, p = p0 + (1 - p0) '
+              '(r / max_range)^e (0 = constant)', min=0.0),
+    ParamSpec('acomms_min_interval', 0.0, "minimum interval between one sender's "
+              'transmissions (modem rate; 0 = every step)', 's', min=0.0),
+    ParamSpec('acomms_max_bytes', 0, 'size limit of one transmission (0 = unlimited)',
+              'byte', min=0),
+    ParamSpec('acomms_oversize', 'truncate', 'a message over the size limit: truncate (state '
+              'only) or drop', choices=('truncate', 'drop')),
     ParamSpec('estimator_method', 'finite_difference', 'target estimator',
               choices=('finite_difference', 'kalman')),
     ParamSpec('fd_baseline', 1, 'finite difference: contacts between the two positions',
@@ -88,11 +117,41 @@ def build(flat: dict, source: str = 'formation_planner'):
             default_target_speed=v['default_target_speed'], estimator=est,
             lookahead=v['lookahead'],
             peer_timeout=v['peer_timeout'] if v['peer_timeout'] > 0.0 else math.inf,
-            startup_grace=v['startup_grace'])
+            startup_grace=v['startup_grace'],
+            stale_timeout=v['stale_timeout'] if v['stale_timeout'] > 0.0 else math.inf,
+            slot_policy=v['slot_policy'])
         validate_planner(cfg)
     except ValueError as exc:
         raise ValueError(f'{source}: {exc}') from None
     if v['index'] >= v['n_vehicles']:
         raise ValueError(f'{source}: parameter index: expected an integer in '
                          f'[0, {v["n_vehicles"] - 1}] (n_vehicles), found {v["index"]}')
+    return cfg
+
+
+def build_channel(flat: dict, source: str = 'formation_planner'):
+    """Flat dict -> :class:`~formation_planner.acomms.ChannelConfig` (validated).
+
+    The receiver of this planner node builds ``AcousticChannel(build_channel(flat),
+    index)``; ``dt`` and ``seed`` come from the same flat dict.
+
+    Raises
+    ------
+    ValueError
+        One line naming the parameter.
+    """
+    from formation_planner.acomms import ChannelConfig, validate_channel
+    v = validate_flat(SPECS, flat, source)
+    try:
+        cfg = ChannelConfig(
+            enabled=v['acomms_enabled'], sound_speed=v['acomms_sound_speed'],
+            modem_latency=v['acomms_modem_latency'],
+            max_range=v['acomms_max_range'] if v['acomms_max_range'] > 0.0 else math.inf,
+            loss_prob=v['acomms_loss_prob'],
+            loss_range_exponent=v['acomms_loss_range_exponent'],
+            min_interval=v['acomms_min_interval'], max_bytes=v['acomms_max_bytes'],
+            oversize=v['acomms_oversize'], seed=v['seed'], dt=v['dt'])
+        validate_channel(cfg)
+    except ValueError as exc:
+        raise ValueError(f'{source}: {exc}') from None
     return cfg

@@ -17,12 +17,25 @@ Logic of one step
    extrapolated to ``t`` at constant velocity.
 3. Mode (:class:`~formation_planner.modes.ModeMachine`): track on own detection or a
    peer in track mode / relaying an estimate; latched.
-4. Lead = lowest alive index; slots by :func:`~formation_planner.formation.assign_slots`.
-   Alive = self + peers whose message is present and not older than ``peer_timeout``
-   (hook for dead-peer detection; infinite by default) + during ``startup_grace`` after
-   the planner's first step, every vehicle of the roster never heard from yet (at step 0
-   nobody has heard anybody: without this every vehicle would take itself for the lead
-   for one step).
+4. Lead = lowest alive index; slots by :func:`~formation_planner.formation.reform_slots`
+   (policy ``slot_policy``: ``'index'`` = :func:`~formation_planner.formation.assign_slots`,
+   slots 1, 2, ... in index order; ``'nearest'`` = the compact set or its mirror image,
+   whichever moves the survivors least).  Alive = self + peers whose message is present
+   and not older than ``peer_timeout`` + during ``startup_grace`` after the planner's
+   first step, every vehicle of the roster never heard from yet (at step 0 nobody has
+   heard anybody: without this every vehicle would take itself for the lead for one
+   step; over a channel with latency the grace must cover the first delivery).
+   Lost and late vehicles: the *age* of a peer is ``t - stamp`` of the latest message
+   heard from it (the caller, e.g. :class:`~formation_planner.acomms.AcousticChannel`,
+   keeps passing that message while nothing newer arrives).  ``age <= stale_timeout``:
+   fresh; ``stale_timeout < age <= peer_timeout``: stale -- still alive, its position
+   extrapolated at constant velocity from its message (as always), event ``'lead j
+   stale ...'`` / ``'vehicle j stale ...'``; ``age > peer_timeout`` (or a vehicle heard
+   before whose entry disappeared from ``peers``): lost -- out of the alive set, so the
+   lowest-index survivor becomes the lead and the slots are re-assigned (event
+   ``'... lost ...'``); a fresh message again: the vehicle rejoins (event
+   ``'... rejoined ...'``) and the slots are re-assigned again.  All of it depends only on
+   the inputs, so two planners with the same messages agree on who is alive.
 5. Reference:
    - search, lead: the straight search path ``p(t) = origin + search_speed t (cos, sin)
      (search_heading)``, ``psi = search_heading``, ``u = search_speed``;
@@ -58,7 +71,8 @@ from auv_dynamics_sim.util import wrap_scalar
 from formation_planner.estimator import (
     Contact, EstimatorConfig, TargetEstimate, TargetEstimator, polar_measurement_cov,
     validate_estimator)
-from formation_planner.formation import Formation, line_abreast, search_triangle
+from formation_planner.formation import (
+    SLOT_POLICIES, Formation, line_abreast, reform_slots, search_triangle)
 from formation_planner.geometry import (
     lookahead_heading,
     lead_reference, search_path_point, slot_reference, target_from_contact,
@@ -69,6 +83,8 @@ __all__ = [
     'PeerMessage', 'PlannerConfig', 'PlannerOutput', 'validate_planner',
     'FormationPlanner', 'Contact', 'TargetEstimate',
 ]
+
+_T_EPS = 1e-9     # s: ages within this of a timeout count as equal to it (float stamps)
 
 
 @dataclass(frozen=True, eq=False)
@@ -152,10 +168,19 @@ class PlannerConfig:
         its slot sideways is never steered back.
     peer_timeout : float
         A peer whose latest message is older than this (s) is considered lost
-        (math.inf = never).
+        (math.inf = never); the "lost" timeout t2.
     startup_grace : float
         For this long (s) after the first step, roster vehicles never heard from are
         presumed alive (0.0: only at the first step).
+    stale_timeout : float
+        A peer whose latest message is older than this (s) but not older than
+        ``peer_timeout`` is flagged stale (events) and still extrapolated; the "stale"
+        timeout t1 (math.inf = never flagged; must be <= ``peer_timeout``).
+    slot_policy : str
+        How slots are re-assigned when the alive set changes: ``'index'`` (thesis,
+        :func:`~formation_planner.formation.assign_slots`) or ``'nearest'``
+        (:func:`~formation_planner.formation.reform_slots`).  Identical while every
+        vehicle is alive.
     """
 
     n_vehicles: int = 3
@@ -173,6 +198,8 @@ class PlannerConfig:
     lookahead: float = 0.0
     peer_timeout: float = math.inf
     startup_grace: float = 0.0
+    stale_timeout: float = math.inf
+    slot_policy: str = 'index'
 
     def __post_init__(self):
         n = self.n_vehicles
@@ -216,6 +243,13 @@ def validate_planner(cfg: PlannerConfig) -> PlannerConfig:
     _finite('lookahead', cfg.lookahead, 0.0)
     _finite('peer_timeout', cfg.peer_timeout, 0.0, strict=True, allow_inf=True)
     _finite('startup_grace', cfg.startup_grace, 0.0, allow_inf=True)
+    _finite('stale_timeout', cfg.stale_timeout, 0.0, strict=True, allow_inf=True)
+    if cfg.stale_timeout > cfg.peer_timeout:
+        raise ValueError(f'planner.stale_timeout: expected <= peer_timeout '
+                         f'({cfg.peer_timeout} s), found {cfg.stale_timeout}')
+    if cfg.slot_policy not in SLOT_POLICIES:
+        raise ValueError(f'planner.slot_policy: expected one of {SLOT_POLICIES}, found '
+                         f'{cfg.slot_policy!r}')
     for name in ('search_formation', 'track_formation'):
         f = getattr(cfg, name)
         if not isinstance(f, Formation):
@@ -247,6 +281,15 @@ class PlannerOutput:
         What changed at this step (mode switch, lead/slot change, estimate source ...).
     slot : int
         Slot of this vehicle in the current formation (0 = lead).
+    alive : tuple of int
+        Vehicles this planner considers alive (sorted, includes itself).
+    peer_age : dict int -> float
+        Age ``t - stamp`` (s) of the latest message of every peer in ``peers``.
+    stale : tuple of int
+        Alive peers whose age exceeds ``stale_timeout`` (extrapolated further).
+    slot_offset : (float, float)
+        ``(along, cross)`` (m) of this vehicle's slot in the formation in use (mirrored
+        if the slot policy mirrored the set).
     """
 
     stamp: float
@@ -257,6 +300,16 @@ class PlannerOutput:
     target: TargetEstimate | None
     events: list[str]
     slot: int = 0
+    alive: tuple = ()
+    peer_age: dict = field(default_factory=dict)
+    stale: tuple = ()
+    slot_offset: tuple = (0.0, 0.0)
+
+    @property
+    def target_std(self) -> float | None:
+        """1-sigma position uncertainty (m) of ``target``: sqrt of the largest eigenvalue
+        of its position covariance; None without an estimate or covariance."""
+        return None if self.target is None else self.target.position_std
 
 
 class FormationPlanner:
@@ -284,10 +337,13 @@ class FormationPlanner:
         self._last_speed: float | None = None
         self._lead: int | None = None
         self._slot: int | None = None
+        self._offset: tuple | None = None
         self._source: str | None = None
         self._anchor_fallback = False
         self._waiting = False
         self._kalman = cfg.estimator.method == 'kalman'
+        self._status: dict[int, str] = {}       # peer -> 'fresh' | 'stale' | 'lost'
+        self._slot_cache: dict = {}
 
     @property
     def mode(self) -> str:
@@ -299,11 +355,64 @@ class FormationPlanner:
         cfg = self.cfg
         alive = {self.index}
         for j, msg in peers.items():
-            if t - msg.stamp <= cfg.peer_timeout:
+            if t - msg.stamp <= cfg.peer_timeout + _T_EPS:
                 alive.add(j)
-        if t - self._t_first <= cfg.startup_grace:
+        if t - self._t_first <= cfg.startup_grace + _T_EPS:
             alive.update(j for j in range(cfg.n_vehicles) if j not in self._heard)
         return sorted(alive)
+
+    def _update_status(self, t: float, peers: dict[int, PeerMessage], alive: list[int],
+                       lead: int, events: list[str]) -> tuple[dict, tuple]:
+        """Ages of the peers, stale set, and the fresh/stale/lost/rejoined events."""
+        cfg = self.cfg
+        ages = {j: float(t - m.stamp) for j, m in peers.items()}
+        stale = []
+        for j in range(cfg.n_vehicles):
+            if j == self.index:
+                continue
+            old = self._status.get(j)
+            if j in ages:
+                age = ages[j]
+                if j not in alive:
+                    new = 'lost'
+                elif age > cfg.stale_timeout + _T_EPS:
+                    new = 'stale'
+                    stale.append(j)
+                else:
+                    new = 'fresh'
+            elif j in self._heard:
+                age, new = math.inf, 'lost'
+            else:
+                continue                               # never heard: nothing to report
+            if new == old:
+                continue
+            who = f'lead {j}' if j == lead or (new == 'lost' and j == self._lead) \
+                else f'vehicle {j}'
+            if new == 'stale':
+                events.append(f'{who} stale: last heard {age:.2f} s ago '
+                              f'(> {cfg.stale_timeout:g} s), extrapolating')
+            elif new == 'lost':
+                events.append(f'{who} lost: last heard {age:.2f} s ago '
+                              f'(> {cfg.peer_timeout:g} s)')
+            elif old == 'lost':
+                events.append(f'{who} rejoined: heard {age:.2f} s ago')
+            elif old == 'stale':
+                events.append(f'{who} fresh again: heard {age:.2f} s ago')
+            self._status[j] = new
+        return ages, tuple(stale)
+
+    def _slot_of(self, formation: Formation, alive: list[int]) -> tuple[int, tuple]:
+        """(slot index, (along, cross) offset) of this vehicle; cached per alive set."""
+        key = (id(formation), tuple(alive))
+        hit = self._slot_cache.get(key)
+        if hit is None:
+            k, mirrored = reform_slots(formation, alive, self.cfg.slot_policy)[self.index]
+            along, cross = formation.slots[k]
+            hit = (k, (along, -cross if mirrored else cross))
+            if len(self._slot_cache) > 64:
+                self._slot_cache.clear()
+            self._slot_cache[key] = hit
+        return hit
 
     def _check_peers(self, peers: dict[int, PeerMessage]) -> dict[int, PeerMessage]:
         n = self.cfg.n_vehicles
@@ -401,13 +510,20 @@ class FormationPlanner:
 
         # 4. lead and slot
         lead = alive[0]
-        slot = alive.index(self.index)
+        use_track = mode == TRACK and target_t is not None
+        formation = cfg.track_formation if use_track else cfg.search_formation
+        slot, offset = self._slot_of(formation, alive)
+        ages, stale = self._update_status(t, peers, alive, lead, events)
         if lead != self._lead:
             events.append(f'lead {self._lead} -> {lead}')
             self._lead = lead
         if slot != self._slot:
             events.append(f'slot {self._slot} -> {slot}')
             self._slot = slot
+        if (formation.name, offset) != self._offset:
+            if self._offset is not None and self._offset[0] == formation.name:
+                events.append(f'{formation.name} slot offset {self._offset[1]} -> {offset} m')
+            self._offset = (formation.name, offset)
 
         # 5. reference
         if self.index == lead:
@@ -426,7 +542,7 @@ class FormationPlanner:
         if waiting and not self._waiting:
             events.append('track mode without a target estimate: search reference kept')
         self._waiting = waiting
-        if mode == TRACK and target_t is not None:
+        if use_track:
             if target_t.speed is not None:
                 u_ref = target_t.speed
             elif self._last_speed is not None:
@@ -436,7 +552,7 @@ class FormationPlanner:
             if anchor is None:
                 xr, yr, pr = lead_reference(target_t.x, target_t.y, X, Y, cfg.L)
             else:
-                along, cross = cfg.track_formation.slots[slot]
+                along, cross = offset
                 xr, yr, pr = wing_reference(anchor[0], anchor[1], target_t.x, target_t.y,
                                             target_t.heading, along, cross)
             heading = target_t.heading if target_t.heading is not None else pr
@@ -446,7 +562,7 @@ class FormationPlanner:
             if anchor is None:
                 xr, yr = self._search_point(t)
             else:
-                along, cross = cfg.search_formation.slots[slot]
+                along, cross = offset
                 xr, yr = slot_reference(anchor[0], anchor[1], pr, along, cross)
             heading = pr
         if cfg.lookahead > 0.0:
@@ -455,4 +571,5 @@ class FormationPlanner:
 
         # 6. broadcast
         broadcast = PeerMessage(self.index, t, xs, mode, best)
-        return PlannerOutput(t, x_ref, mode, broadcast, lead, target_t, events, slot)
+        return PlannerOutput(t, x_ref, mode, broadcast, lead, target_t, events, slot,
+                             tuple(alive), ages, stale, offset)

@@ -7,7 +7,8 @@ import pytest
 
 MODULES = ['formation_planner.geometry', 'formation_planner.estimator',
            'formation_planner.formation', 'formation_planner.modes',
-           'formation_planner.planner']
+           'formation_planner.planner', 'formation_planner.acomms',
+           'formation_planner.params']
 
 
 @pytest.mark.parametrize('module', MODULES)
