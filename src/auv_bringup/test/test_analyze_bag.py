@@ -1,0 +1,210 @@
+"""``analyze`` on a real MCAP bag: the metrics of the bag equal the runner's metrics.
+
+The bag is written by the team's writer (``auv_bringup.bag.BagWriter``) from a runner
+run: every topic the node graph publishes for the analysis, as real ROS 2 messages
+(``nav_msgs/msg/Odometry`` ...) serialized to CDR, stamped with the sim time of their
+step, in lockstep order, with the scenario stored in the bag. Then ``analyze`` reads it
+back with ``auv_bringup.bag.BagReader`` and must reproduce the runner's metrics.
+
+The writer calls are gathered in :func:`_write_bag` (the one place to adapt if the
+writer's API changes).
+"""
+
+import json
+import math
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose
+
+from auv_bringup import analyze, runner
+from auv_bringup.metrics import compute_metrics
+from auv_bringup.scenario import load_scenario
+
+bag = pytest.importorskip('auv_bringup.bag', reason='auv_bringup.bag (BagWriter) not there')
+pytest.importorskip('nav_msgs.msg')
+
+from builtin_interfaces.msg import Time  # noqa: E402
+from nav_msgs.msg import Odometry  # noqa: E402
+from rosgraph_msgs.msg import Clock  # noqa: E402
+from sensor_msgs.msg import JointState  # noqa: E402
+from std_msgs.msg import String  # noqa: E402
+
+DURATION = 40.0
+
+
+def _time(t: float) -> Time:
+    ns = int(round(t * 1e9))
+    return Time(sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000)
+
+
+def _odom(t: float, s, frame='map', child='base_link') -> Odometry:
+    """Odometry of s = [u, v, r, X, Y, psi]: pose in map, twist in the body frame."""
+    m = Odometry()
+    m.header.stamp = _time(t)
+    m.header.frame_id = frame
+    m.child_frame_id = child
+    m.pose.pose.position.x = float(s[3])
+    m.pose.pose.position.y = float(s[4])
+    m.pose.pose.orientation.z = math.sin(float(s[5]) / 2.0)
+    m.pose.pose.orientation.w = math.cos(float(s[5]) / 2.0)
+    m.twist.twist.linear.x = float(s[0])
+    m.twist.twist.linear.y = float(s[1])
+    m.twist.twist.angular.z = float(s[2])
+    return m
+
+
+def _cmd(t: float, tau) -> JointState:
+    m = JointState()
+    m.header.stamp = _time(t)
+    m.name = ['propeller', 'rudder']
+    m.position = [0.0, float(tau[1])]
+    m.velocity = []
+    m.effort = [float(tau[0]), 0.0]
+    return m
+
+
+def graph_messages(h, dt):
+    """(topic, log_time_ns, msg) of a run as the lockstep graph publishes them.
+
+    Step k: /clock t_k, /target/odom, /auvN/odom, the /auvN/mode changes (latched, on
+    change), /auvN/reference, /auvN/cmd; log time = sim time of the step.
+    """
+    prev = None
+    for k in range(len(h.t)):
+        t = k * dt
+        ns = int(round(t * 1e9))
+        yield '/clock', ns, Clock(clock=_time(t))
+        tg = h.target[k]
+        yield '/target/odom', ns, _odom(t, [tg[3], 0.0, 0.0, tg[0], tg[1], tg[2]],
+                                        child='target/base_link')
+        for i in range(h.n_vehicles):
+            yield f'/auv{i}/odom', ns, _odom(t, h.x[k, i], child=f'auv{i}/base_link')
+        for i in range(h.n_vehicles):
+            if prev is None or h.mode[k, i] != prev[i]:
+                yield f'/auv{i}/mode', ns, String(data='track' if h.mode[k, i] else 'search')
+        prev = h.mode[k].copy()
+        for i in range(h.n_vehicles):
+            yield f'/auv{i}/reference', ns, _odom(t, h.x_ref[k, i])
+        for i in range(h.n_vehicles):
+            yield f'/auv{i}/cmd', ns, _cmd(t, h.tau[k, i])
+
+
+def _write_bag(path, messages, attachments=()):
+    """Write ``messages`` into a rosbag2 folder with the team's BagWriter; return its path.
+
+    API used (auv_bringup.bag): ``BagWriter(path)`` as a context manager that finishes
+    the file on exit; ``.write(topic, msg, log_time_ns)`` (the type is the message's
+    class, registered on first use); ``.add_attachment(name, data: bytes)``.
+    """
+    with bag.BagWriter(path) as w:
+        for name, data in attachments:
+            w.add_attachment(name, data)
+        for topic, log_time, msg in messages:
+            w.write(topic, msg, log_time)
+    return path
+
+
+@pytest.fixture(scope='module')
+def run():
+    sc = load_scenario('scenario1', duration=DURATION)
+    return sc, runner.run(sc)
+
+
+@pytest.fixture(scope='module')
+def bag_dir(run, tmp_path_factory):
+    sc, r = run
+    path = tmp_path_factory.mktemp('bags') / 'scenario1_bag'
+    return _write_bag(path, graph_messages(r.histories, sc.dt),
+                      attachments=[('scenario.yaml', sc.path.read_bytes())])
+
+
+def _assert_metrics_equal(got, want, path='metrics'):
+    if isinstance(want, dict):
+        for k in want:
+            _assert_metrics_equal(got[k], want[k], f'{path}.{k}')
+    elif isinstance(want, list):
+        assert len(got) == len(want), path
+        for k, (g, w) in enumerate(zip(got, want)):
+            _assert_metrics_equal(g, w, f'{path}[{k}]')
+    elif want is None or isinstance(want, (bool, str)):
+        assert got == want, (path, got, want)
+    else:
+        assert_allclose(got, want, rtol=1e-12, atol=1e-12, err_msg=path)
+
+
+def test_bag_metrics_equal_runner_metrics(run, bag_dir, tmp_path, capsys):
+    sc, r = run
+    out = tmp_path / 'ana'
+    assert analyze.main([str(bag_dir), '--out', str(out)]) == 0
+    got = json.loads((out / 'metrics.json').read_text())
+    _assert_metrics_equal(got, compute_metrics(r.histories))
+    assert got['source_kind'] == 'bag' and got['scenario'] == 'scenario1'
+    assert 'attachment:scenario.yaml' in got['config_source']
+    assert got['vehicle_topics'] == ['/auv0', '/auv1', '/auv2']
+    stdout = capsys.readouterr().out
+    assert f'bag: {bag_dir}' in stdout
+    assert len(list(out.glob('*.png'))) == 7
+
+
+def test_bag_histories_equal_runner_histories(run, bag_dir):
+    sc, r = run
+    h, info = analyze.load_bag(bag_dir)
+    want = r.histories
+    assert info['notes'] == []
+    assert_allclose(h.t, want.t, rtol=0, atol=0)
+    assert_allclose(h.x[..., :5], want.x[..., :5], rtol=0, atol=0)
+    assert_allclose(h.tau, want.tau, rtol=0, atol=0)
+    np.testing.assert_array_equal(h.mode, want.mode)
+    assert_allclose(h.track_slots, want.track_slots)
+
+
+def test_mcap_file_and_default_configuration(run, bag_dir, tmp_path):
+    """The .mcap file alone; a bag without stored scenario falls back to --scenario/defaults."""
+    sc, r = run
+    (mcap_file,) = sorted(bag_dir.glob('*.mcap'))
+    h, info = analyze.load_bag(mcap_file)
+    assert info['scenario'] == 'scenario1'
+    plain = _write_bag(tmp_path / 'plain', graph_messages(r.histories, sc.dt))
+    h, info = analyze.load_bag(plain)
+    assert info['config'].startswith('defaults')
+    _assert_metrics_equal(compute_metrics(h), compute_metrics(r.histories))
+    h, info = analyze.load_bag(plain, scenario='scenario1')
+    assert info['config'] == '--scenario scenario1'
+
+
+def _cli(*args):
+    return subprocess.run([sys.executable, '-m', 'auv_bringup.analyze', *args],
+                          capture_output=True, text=True, timeout=120,
+                          env=dict(os.environ, PYTHONWARNINGS='ignore'))
+
+
+def test_bag_without_vehicle_topics(tmp_path):
+    msgs = [('/clock', k * 100_000_000, Clock(clock=_time(k * 0.1))) for k in range(20)]
+    path = _write_bag(tmp_path / 'clock_only', msgs)
+    p = _cli(str(path))
+    assert p.returncode == 2, p.stderr
+    (line,) = p.stderr.strip().splitlines()
+    assert line.startswith(f'analyze: {path}: no vehicle topics; expected /auvN/odom')
+    assert 'found /clock' in line and 'Traceback' not in p.stderr
+
+
+def test_truncated_bag(bag_dir, tmp_path):
+    (mcap_file,) = sorted(bag_dir.glob('*.mcap'))
+    data = mcap_file.read_bytes()
+    cut = tmp_path / 'cut'
+    cut.mkdir()
+    (cut / mcap_file.name).write_bytes(data[:len(data) // 3])
+    p = _cli(str(cut / mcap_file.name))
+    if p.returncode == 0:
+        # a reader that recovers the complete prefix is fine: fewer steps, no traceback
+        assert 'Traceback' not in p.stderr
+        assert 'vehicles 3' in p.stdout
+    else:
+        assert p.returncode == 2, p.stderr
+        (line,) = p.stderr.strip().splitlines()
+        assert line.startswith(f'analyze: {cut / mcap_file.name}')
+        assert 'Traceback' not in p.stderr
