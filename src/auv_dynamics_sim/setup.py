@@ -23,6 +23,7 @@ setup(
         'console_scripts': [
             'dynamics_sim = auv_dynamics_sim.dynamics_node:main',
             'sim_clock = auv_dynamics_sim.sim_clock_node:main',
+            'graph_container = auv_dynamics_sim.base_node:container_main',
         ],
     },
 )

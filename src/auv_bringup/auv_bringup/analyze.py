@@ -72,6 +72,9 @@ __all__ = ['AnalyzeError', 'Analysis', 'analyze', 'histories_from_messages',
 DEFAULT_L = 15.0      # m, section 4.7
 DEFAULT_W = 10.0      # m, config/scenario*.yaml
 VEHICLE_TOPIC = re.compile(r'^/auv(\d+)/(odom|cmd|reference|mode)$')
+# the acoustic packet carries the sender's mode with the stamp of its step
+PACKET_TOPIC = re.compile(r'^/acomms/auv(\d+)/state$')
+PACKET_MODE_INDEX = 30          # pose.covariance[30]: mode code (formation_planner.conversions)
 TARGET_TOPIC = '/target/odom'
 CLOCK_TOPIC = '/clock'
 RUNNER_FILE = 'histories.npz'
@@ -196,8 +199,15 @@ def histories_from_messages(messages: Iterable[tuple[str, int, Any]], *,
     target: dict[int, np.ndarray] = {}
     now_ns: int | None = None                            # latest sim time seen so far
     mode_events: list[tuple[int, int | None, int]] = []  # (vehicle, sim ns, mode)
+    packet_modes: list[tuple[int, int, int]] = []        # (vehicle, stamp ns, mode)
     for topic, _log_time, msg in messages:
         try:
+            pm = PACKET_TOPIC.match(topic)
+            if pm is not None:
+                code = float(msg.pose.covariance[PACKET_MODE_INDEX])
+                packet_modes.append((int(pm.group(1)), stamp_ns(msg.header.stamp),
+                                     1 if code == 1.0 else 0))
+                continue
             if topic == TARGET_TOPIC:
                 target[stamp_ns(msg.header.stamp)] = odom_to_target(msg)
                 continue
@@ -291,14 +301,19 @@ def histories_from_messages(messages: Iterable[tuple[str, int, Any]], *,
     present = np.array([[int(k) in odom_k[i] for i in vehicles] for k in grid])
     lead = np.argmax(present, axis=1).astype(np.int16)
 
-    # mode: from the step of the latest sim time seen before each message, forward-filled
+    # mode: from the stamped acoustic packets when recorded (exact step); else from
+    # /auvN/mode at the step of the latest sim time seen before each message; forward-filled
     MODE = np.zeros((n, nv), dtype=np.int8)
     column = {i: j for j, i in enumerate(vehicles)}
-    for i, ns, v in mode_events:
+    if packet_modes:
+        events = [(i, ns, v) for i, ns, v in sorted(packet_modes, key=lambda e: e[1])]
+    else:
+        events = mode_events
+    for i, ns, v in events:
         if i in column:
             k = int(grid[0]) if ns is None else int(round(ns / dt_ns))
             MODE[grid >= k, column[i]] = v
-    if not mode_events:
+    if not events:
         notes.append('no /auvN/mode messages: every vehicle taken as searching')
 
     slots = None
@@ -494,7 +509,7 @@ def load_bag(path: Path, scenario: str | None = None) -> tuple[Histories, dict]:
                               f'slots, dt from the stamps')
             info['notes'].append(info['config'])
         wanted = [t for t in topics if t in (TARGET_TOPIC, CLOCK_TOPIC)
-                  or VEHICLE_TOPIC.match(t)]
+                  or VEHICLE_TOPIC.match(t) or PACKET_TOPIC.match(t)]
         msgs = ((topic, log_time, msg)
                 for topic, _type, log_time, msg in reader.messages(topics=wanted))
         h, notes = histories_from_messages(msgs, source=str(path), **kw)

@@ -33,8 +33,14 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
+from std_msgs.msg import String
 
 from auv_bringup.bag import BagError, BagWriter, get_message_class, qos_to_dict
+
+READY_TOPIC = '/sim/ready'          # the lockstep start-up barrier of the graph (base_node)
+READY_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                       durability=DurabilityPolicy.TRANSIENT_LOCAL,
+                       history=HistoryPolicy.KEEP_LAST)
 
 _MEDIA_TYPES = {'.yaml': 'application/yaml', '.yml': 'application/yaml',
                 '.json': 'application/json', '.txt': 'text/plain', '.toml': 'application/toml'}
@@ -87,6 +93,7 @@ class Recorder(Node):
 
     def __init__(self):
         super().__init__('recorder')
+        self._subs = {}
         sa, s = ParameterType.PARAMETER_STRING_ARRAY, Parameter.Type.STRING_ARRAY
         p = self.declare_parameter
         output = p('output', '', _descriptor(
@@ -112,6 +119,11 @@ class Recorder(Node):
         flush_period = p('flush_period', 1.0, _descriptor(
             'seconds between flushes of the open chunk: at most this much is lost on SIGKILL'
         )).value
+        self._ready_topics = set(p('ready_topics', s, _descriptor(
+            'topics that must be subscribed, each with a matched publisher, before the '
+            "recorder reports its name on /sim/ready (the lockstep clock waits for it)",
+            sa)).value or [])
+        self._ready_pub = None
         self._sim_time = bool(self.get_parameter('use_sim_time').value)
 
         if not output:
@@ -171,6 +183,19 @@ class Recorder(Node):
                 self._skipped.add(name)
                 continue
             self._subscribe(name, types[0], msg_class, endpoints)
+        self._report_ready()
+
+    def _report_ready(self) -> None:
+        """Publish the node's name on /sim/ready once every ``ready_topics`` is matched."""
+        if not self._ready_topics or self._ready_pub is not None:
+            return
+        for name in self._ready_topics:
+            entry = self._subs.get(name)
+            if entry is None or entry['sub'].get_publisher_count() < 1:
+                return
+        self._ready_pub = self.create_publisher(String, READY_TOPIC, READY_QOS)
+        self._ready_pub.publish(String(data=self.get_fully_qualified_name()))
+        self.get_logger().info(f'ready: {len(self._ready_topics)} topics matched')
 
     def _subscribe(self, name, msgtype, msg_class, endpoints) -> None:
         type_hash = str(endpoints[0].topic_type_hash)

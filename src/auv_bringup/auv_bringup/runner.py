@@ -66,8 +66,22 @@ class RunResult:
         return float(sim / self.wall_time_s) if self.wall_time_s > 0 else float('inf')
 
 
-def run(sc: Scenario, progress: bool = False) -> RunResult:
-    """Run a scenario with the core modules only. Deterministic for a given scenario."""
+def run(sc: Scenario, progress: bool = False, wire: bool = True) -> RunResult:
+    """Run a scenario with the core modules only. Deterministic for a given scenario.
+
+    Parameters
+    ----------
+    sc : Scenario
+    progress : bool
+        Print a progress line (sim time, real-time factor) every 2 s to stderr.
+    wire : bool
+        Round every value the node graph sends over a topic exactly as its message codecs
+        do (:class:`formation_planner.conversions.GraphWire`: headings as quaternions,
+        contacts as base_link points, the acoustic packet layout). The closed loop
+        amplifies a last-bit difference at the first contact to ~0.4 m over scenario 1,
+        so this is what makes the graph match the runner to 1e-6 m. False: feed the core
+        the unrounded floats.
+    """
     from auv_bringup.graph_params import build_configs
     from auv_dynamics_sim.model import rk4_step
     from auv_lq_controller.lq import LQTracker
@@ -105,6 +119,10 @@ def run(sc: Scenario, progress: bool = False) -> RunResult:
     gains = [[] for _ in range(n_veh)]
     events = []
     heard: dict = {}
+    W = None
+    if wire:
+        from formation_planner.conversions import GraphWire
+        W = GraphWire()
     wall0 = time.perf_counter()
     last_print = wall0
     for k in range(n):
@@ -129,12 +147,15 @@ def run(sc: Scenario, progress: bool = False) -> RunResult:
                 planners[i] = FormationPlanner(cfg.planners[i], i)
                 channels[i].reset()
                 events.append((t, i, 'vehicle back: planner restarted, controller resumed'))
-            contacts = sonar.measure(k, t, i, xi[3], xi[4], xi[5], xt, yt)
-            peers = channels[i].receive(k, t, (xi[3], xi[4]),
-                                        {j: m for j, m in heard.items() if j != i})
-            out = planners[i].step(t, xi, contacts, peers)
+            xw = W.state(xi) if W else xi           # /auvN/odom as the nodes decode it
+            contacts = sonar.measure(k, t, i, xw[3], xw[4], xw[5], xt, yt)
+            if W:
+                contacts = W.contacts(contacts, t)      # /auvN/sonar/contacts
+            raw = {j: (W.peer(m) if W else m) for j, m in heard.items() if j != i}
+            peers = channels[i].receive(k, t, (xw[3], xw[4]), raw)
+            out = planners[i].step(t, xw, contacts, peers)
             sent[i] = out.broadcast
-            tau = trackers[i].step(t, xi, out.x_ref)
+            tau = trackers[i].step(t, xw, W.reference(out.x_ref) if W else out.x_ref)
             if trackers[i].last_relinearized:
                 gains[i].append((t, np.array(trackers[i].K), np.array(trackers[i].x_lin)))
             for e in out.events:

@@ -1,0 +1,483 @@
+"""The ROS side shared by every node of the graph (parameters, start-up, time, main).
+
+* Parameters: :meth:`GraphNode.load_params` validates the parameter overrides of the
+  node (from ``--params-file`` / ``-p``) against the package's ``SPECS`` with
+  :func:`~auv_dynamics_sim.params_spec.validate_flat`, declares every spec with a
+  ParameterDescriptor (description with unit, range, ``read_only``), reads the values
+  back into a flat dict and calls the package's ``build(flat)``.  A ``ValueError`` becomes
+  :class:`ParamError`; :func:`main_for` prints ONE line ``FATAL <node fqn>: <message>`` to
+  stderr and returns exit code 2 (no traceback).
+* Start-up (lockstep needs every message delivered, and DDS drops what a writer publishes
+  before it has matched a reader): a node lists the endpoints it needs matched with
+  :meth:`GraphNode.expect`; a wall-clock timer polls ``get_subscription_count()`` /
+  ``get_publisher_count()`` and, once every count is reached, publishes the node's fully
+  qualified name on the transient-local ``/sim/ready``.  The sim clock starts ``t_0`` when
+  every expected name is there.
+* Time: every node runs with ``use_sim_time`` true; lockstep nodes are driven by the
+  arrival of their inputs (matched by stamp), realtime nodes by ``/clock`` ticks
+  (:meth:`GraphNode.on_tick`).  A watchdog logs ONE warning when a step waits longer than
+  ``INPUT_WARN_S`` wall seconds, naming the missing topics and stamp.
+* ``/diagnostics`` every :data:`DIAG_EVERY` steps (:meth:`GraphNode.step_done`).
+* Executor: the experimental C++ ``EventsExecutor`` of rclpy (about twice the message rate
+  of the Python ``SingleThreadedExecutor`` here), single-threaded, spun with
+  ``spin_once`` (its ``spin()`` does not serve timers in this Jazzy wheel).  Set
+  ``AUV_EXECUTOR=single`` for the classic executor.
+* All-in-one process (like a component container): :func:`container_main` creates every
+  node of a ``nodes.txt`` in one process, one executor.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+import time
+from typing import Callable, Iterable, Sequence
+
+import rclpy
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
+                                ParameterType)
+from rclpy.clock import Clock, ClockType
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rclpy.publisher import Publisher
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.task import Future
+from rosgraph_msgs.msg import Clock as ClockMsg
+from std_msgs.msg import String
+
+from auv_dynamics_sim.conversions import dt_to_ns, raw_step, step_of
+from auv_dynamics_sim.params_spec import ParamSpec, check_value, validate_flat
+
+# Lockstep topics, readers: reliable, volatile, deep enough for the few steps an input can
+# run ahead of its consumer.
+LOCKSTEP_QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE,
+                          durability=DurabilityPolicy.VOLATILE,
+                          history=HistoryPolicy.KEEP_LAST)
+# ... writers: KEEP_ALL, so that a reader outside the barrier (the recorder) that falls
+# behind is never dropped from (a KEEP_LAST writer overwrites unacknowledged samples).
+LOCKSTEP_PUB_QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE,
+                              durability=DurabilityPolicy.VOLATILE,
+                              history=HistoryPolicy.KEEP_ALL)
+# Latched topics (mode, gain, ready, status): the last value for late subscribers.
+LATCHED_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                         durability=DurabilityPolicy.TRANSIENT_LOCAL,
+                         history=HistoryPolicy.KEEP_LAST)
+# Reader of /sim/ready: one sample from each of many writers.
+READY_READER_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE,
+                              durability=DurabilityPolicy.TRANSIENT_LOCAL,
+                              history=HistoryPolicy.KEEP_LAST)
+DIAG_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
+
+READY_TOPIC = '/sim/ready'
+STATUS_TOPIC = '/sim/status'
+DIAG_EVERY = 50                 # steps between /diagnostics messages
+INPUT_WARN_S = 10.0             # wall s a step may wait for its inputs before a warning
+READY_POLL_S = 0.02             # wall s between endpoint-match checks at start-up
+BUILTIN_PARAMS = ('use_sim_time', 'start_type_description_service')
+
+_TYPE_IDS = {
+    'double': ParameterType.PARAMETER_DOUBLE, 'integer': ParameterType.PARAMETER_INTEGER,
+    'string': ParameterType.PARAMETER_STRING, 'bool': ParameterType.PARAMETER_BOOL,
+    'double_array': ParameterType.PARAMETER_DOUBLE_ARRAY,
+    'integer_array': ParameterType.PARAMETER_INTEGER_ARRAY,
+    'string_array': ParameterType.PARAMETER_STRING_ARRAY,
+}
+_TYPE_ENUMS = {
+    'double_array': Parameter.Type.DOUBLE_ARRAY, 'integer_array': Parameter.Type.INTEGER_ARRAY,
+    'string_array': Parameter.Type.STRING_ARRAY,
+}
+
+
+class ParamError(Exception):
+    """A node's parameters are invalid; carries the node for a clean shutdown."""
+
+    def __init__(self, node: Node | None, fqn: str, message: str):
+        super().__init__(message)
+        self.node = node
+        self.fqn = fqn
+
+
+def steady_clock() -> Clock:
+    return Clock(clock_type=ClockType.STEADY_TIME)
+
+
+def params_file_from_argv(argv: Sequence[str] | None = None) -> str | None:
+    """The ``--params-file`` arguments of the command line, comma separated (for errors)."""
+    argv = list(sys.argv if argv is None else argv)
+    found = [argv[i + 1] for i, a in enumerate(argv[:-1]) if a == '--params-file']
+    return ', '.join(found) if found else None
+
+
+def descriptor_for(spec: ParamSpec) -> ParameterDescriptor:
+    """ParameterDescriptor of a spec: description with unit, range, read-only."""
+    d = ParameterDescriptor(name=spec.name, type=_TYPE_IDS[spec.type],
+                            description=spec.full_description(), read_only=True)
+    if spec.choices is not None:
+        d.additional_constraints = 'one of: ' + ', '.join(str(c) for c in spec.choices)
+    if spec.min is not None or spec.max is not None:
+        if spec.type == 'double':
+            d.floating_point_range = [FloatingPointRange(
+                from_value=float(spec.min if spec.min is not None else -sys.float_info.max),
+                to_value=float(spec.max if spec.max is not None else sys.float_info.max),
+                step=0.0)]
+        elif spec.type == 'integer':
+            d.integer_range = [IntegerRange(
+                from_value=int(spec.min if spec.min is not None else -2 ** 63),
+                to_value=int(spec.max if spec.max is not None else 2 ** 63 - 1), step=1)]
+        else:
+            d.additional_constraints += f' every element in [{spec.min}, {spec.max}]'
+    return d
+
+
+def declare_specs(node: Node, specs: Sequence[ParamSpec], source: str) -> dict:
+    """Validate the node's overrides, declare every spec, read the values back.
+
+    Returns the flat dict (arrays as tuples).  Raises ValueError (one line) for a wrong
+    type, range, choice, a missing required or an unknown parameter.
+    """
+    given = {name: p.value for name, p in node._parameter_overrides.items()
+             if name not in BUILTIN_PARAMS}
+    flat = validate_flat(specs, given, source, allow_unknown=BUILTIN_PARAMS)
+    out = {}
+    for spec in specs:
+        value = flat[spec.name]
+        desc = descriptor_for(spec)
+        if spec.is_array and len(value) == 0:
+            node.declare_parameter(spec.name, _TYPE_ENUMS[spec.type], desc,
+                                   ignore_override=True)
+            out[spec.name] = ()
+            continue
+        declared = node.declare_parameter(
+            spec.name, list(value) if spec.is_array else value, desc, ignore_override=True)
+        out[spec.name] = check_value(spec, declared.value, source)
+    return out
+
+
+class GraphNode(Node):
+    """Base of every node of the graph (see the module docstring).
+
+    Subclasses call ``super().__init__(name, specs, build, namespace=...)`` and get
+    ``self.flat`` (validated parameters), ``self.config`` (= ``build(flat, source)``),
+    ``self.dt``, ``self.dt_ns``, ``self.realtime``; then create their endpoints, call
+    :meth:`expect` for each that must be matched before the run, and finally
+    :meth:`announce_when_ready`.
+    """
+
+    wants_ticks = True      # realtime mode: subscribe to /clock, get on_tick() calls
+
+    def __init__(self, node_name: str, specs: Sequence[ParamSpec],
+                 build: Callable[[dict, str], object] | None, *,
+                 namespace: str | None = None, use_sim_time: bool = True):
+        overrides = [Parameter('use_sim_time', value=use_sim_time)]
+        super().__init__(node_name, namespace=namespace, parameter_overrides=overrides)
+        self.fqn = self.get_fully_qualified_name()
+        pfile = params_file_from_argv()
+        source = f'{pfile} [{self.fqn}]' if pfile else self.fqn
+        try:
+            self.flat = declare_specs(self, specs, source)
+            self.config = build(self.flat, source) if build is not None else None
+        except ValueError as exc:
+            raise ParamError(self, self.fqn, ' '.join(str(exc).split())) from None
+        self._check_index_namespace(source)
+        self.dt = float(self.flat.get('dt', 0.1))
+        self.dt_ns = dt_to_ns(self.dt)
+        self.realtime = self.flat.get('mode', 'lockstep') == 'realtime'
+        self.done = Future()            # set when the node wants its process to end
+        self.exit_code = 0
+        self._steady = steady_clock()
+        self._expect: list[tuple[object, int, str]] = []
+        self._ready_pub = self.create_publisher(String, READY_TOPIC, LATCHED_QOS)
+        self._diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics', DIAG_QOS)
+        self._diag = DiagnosticArray()
+        self._diag_status = DiagnosticStatus(name=self.fqn, hardware_id=self.fqn)
+        self._diag.status = [self._diag_status]
+        self.is_ready = False
+        self.n_steps_done = 0
+        self.n_stale = 0
+        self.n_held = 0
+        self._t_wait = None             # wall time the current step started waiting
+        self._wait_sum = 0.0
+        self._wait_max = 0.0
+        self._warned_step = -1
+        self._t_created = time.monotonic()
+        self._ready_warned = 0.0
+        self._ready_timer = None
+        self._watchdog = None
+        self._tick_sub = None
+
+    def _check_index_namespace(self, source: str) -> None:
+        """A per-vehicle node in ``/auvN`` must have ``index`` N."""
+        ns = self.get_namespace()
+        if 'index' not in self.flat or not (ns.startswith('/auv') and ns[4:].isdigit()):
+            return
+        if int(ns[4:]) != self.flat['index']:
+            raise ParamError(self, self.fqn, f'{source}: parameter index: expected '
+                             f'{int(ns[4:])} (namespace {ns}), found {self.flat["index"]}')
+
+    # ---- time helpers ------------------------------------------------------------------
+    def t_of(self, k: int) -> float:
+        """Float sim time of step k, exactly as the runner computes it (``k * dt``)."""
+        return k * self.dt
+
+    def ns_of(self, k: int) -> int:
+        return k * self.dt_ns
+
+    def k_of(self, stamp) -> int:
+        return step_of(stamp, self.dt_ns)
+
+    # ---- start-up ----------------------------------------------------------------------
+    def expect(self, endpoint, count: int, label: str | None = None) -> None:
+        """Require ``count`` matched peers on a publisher/subscription before ready."""
+        if count > 0:
+            self._expect.append((endpoint, int(count), label or endpoint.topic_name))
+
+    def unmatched(self) -> list[str]:
+        out = []
+        for ep, want, label in self._expect:
+            have = (ep.get_subscription_count() if isinstance(ep, Publisher)
+                    else ep.get_publisher_count())
+            if have < want:
+                kind = 'subscribers' if isinstance(ep, Publisher) else 'publishers'
+                out.append(f'{label} ({have}/{want} {kind})')
+        return out
+
+    def announce_when_ready(self) -> None:
+        """Start polling the endpoint matches; publish on /sim/ready when complete."""
+        if self.realtime and self.wants_ticks:
+            self._tick_sub = self.create_subscription(ClockMsg, '/clock', self._on_tick_msg,
+                                                      LOCKSTEP_QOS, raw=True)
+        self._ready_timer = self.create_timer(READY_POLL_S, self._check_ready,
+                                              clock=self._steady)
+        self._watchdog = self.create_timer(1.0, self._watch, clock=self._steady)
+
+    def _check_ready(self) -> None:
+        missing = self.unmatched()
+        if missing:
+            now = time.monotonic()
+            if now - self._t_created > 10.0 and now - self._ready_warned > 10.0:
+                self._ready_warned = now
+                self.get_logger().warning('not ready after %.0f s: waiting for %s' % (
+                    now - self._t_created, ', '.join(missing)))
+            return
+        self._ready_timer.cancel()
+        self.destroy_timer(self._ready_timer)
+        self._ready_timer = None
+        self.is_ready = True
+        self._ready_pub.publish(String(data=self.fqn))
+        self._t_wait = time.monotonic()
+        self.on_ready()
+
+    def on_ready(self) -> None:
+        """Hook: every expected endpoint is matched and the name is on /sim/ready."""
+
+    # ---- realtime ----------------------------------------------------------------------
+    def _on_tick_msg(self, msg: bytes) -> None:
+        self.on_tick(raw_step(msg, self.dt_ns))
+
+    def on_tick(self, k: int) -> None:
+        """Hook (realtime mode): /clock says t_k."""
+
+    # ---- watchdog and diagnostics ------------------------------------------------------
+    def missing_inputs(self) -> list[str]:
+        """Hook: the inputs (topic @ stamp) the current lockstep step still waits for."""
+        return []
+
+    def _watch(self) -> None:
+        if self.realtime or not self.is_ready or self._t_wait is None:
+            return
+        waited = time.monotonic() - self._t_wait
+        if waited > INPUT_WARN_S and self._warned_step != self.n_steps_done:
+            missing = self.missing_inputs()
+            if missing:
+                self._warned_step = self.n_steps_done
+                self.get_logger().warning(
+                    'step %d (t = %.3f s) waited %.1f s (wall) for %s' % (
+                        self.n_steps_done, self.t_of(self.n_steps_done), waited,
+                        ', '.join(missing)))
+
+    def step_done(self, k: int) -> None:
+        """Call after step k is computed and published (diagnostics, watchdog)."""
+        self.n_steps_done = k + 1
+        now = time.monotonic()
+        if self._t_wait is not None:
+            w = now - self._t_wait       # wall time this step waited for its inputs
+            self._wait_sum += w
+            if w > self._wait_max:
+                self._wait_max = w
+        self._t_wait = now
+        if k % DIAG_EVERY == 0:
+            self.publish_diagnostics(k)
+
+    def diag_values(self) -> list[tuple[str, str]]:
+        """Hook: extra (key, value) pairs for /diagnostics."""
+        return []
+
+    def publish_diagnostics(self, k: int) -> None:
+        st = self._diag_status
+        stale = self.n_stale > 0
+        st.level = DiagnosticStatus.WARN if stale else DiagnosticStatus.OK
+        st.message = ('stale inputs held' if stale else 'ok') + (
+            ' (realtime)' if self.realtime else ' (lockstep)')
+        values = [('step', str(k)), ('t', f'{self.t_of(k):.3f}'),
+                  ('steps_done', str(self.n_steps_done)),
+                  ('stale_inputs', str(self.n_stale)), ('held_inputs', str(self.n_held)),
+                  ('step_wait_mean_ms', f'{1e3 * self._wait_sum / max(k, 1):.3f}'),
+                  ('step_wait_max_ms', f'{1e3 * self._wait_max:.3f}')]
+        values += self.diag_values()
+        st.values = [KeyValue(key=a, value=b) for a, b in values]
+        self._diag.header.stamp.sec, self._diag.header.stamp.nanosec = divmod(
+            self.ns_of(k), 1_000_000_000)
+        self._diag_pub.publish(self._diag)
+
+    def finish(self, code: int = 0) -> None:
+        """Ask the process to end with ``code`` (the main loop returns it)."""
+        self.exit_code = code
+        if not self.done.done():
+            self.done.set_result(code)
+
+
+# ---------------------------------------------------------------------------------------
+# main
+
+def fatal_line(fqn: str, message: str) -> None:
+    """The one-line start-up error on stderr: ``FATAL <fqn>: <message>``."""
+    print(f'FATAL {fqn}: {" ".join(message.split())}', file=sys.stderr, flush=True)
+
+
+def make_executor():
+    kind = os.environ.get('AUV_EXECUTOR', 'events')
+    if kind == 'single':
+        return SingleThreadedExecutor()
+    from rclpy.experimental import EventsExecutor
+    return EventsExecutor()
+
+
+def spin_nodes(nodes: Sequence[GraphNode], until: Iterable[GraphNode] | None = None) -> int:
+    """Spin ``nodes`` on one executor until a node in ``until`` (default all) finishes.
+
+    Returns the exit code of the node that finished (0 if none did before shutdown).
+    """
+    ex = make_executor()
+    for n in nodes:
+        ex.add_node(n)
+    watch = list(until) if until is not None else list(nodes)
+    try:
+        while rclpy.ok():
+            for n in watch:
+                if n.done.done():
+                    return n.exit_code
+            ex.spin_once(timeout_sec=0.25)
+    finally:
+        for n in nodes:
+            ex.remove_node(n)
+        shutdown = getattr(ex, 'shutdown', None)
+        if shutdown is not None:
+            try:
+                shutdown(timeout_sec=0.5)
+            except TypeError:
+                shutdown()
+    return 0
+
+
+def main_for(factory: Callable[[], GraphNode], args=None) -> int:
+    """Jazzy-style main of one node: init, spin, clean exit; FATAL line + 2 on bad params."""
+    rclpy.init(args=args)
+    node = None
+    code = 0
+    try:
+        node = factory()
+        prof = os.environ.get('AUV_PROFILE_DIR')
+        if prof:                        # developer aid: cProfile of the spin loop
+            import cProfile
+            pr = cProfile.Profile()
+            try:
+                code = pr.runcall(spin_nodes, [node])
+            finally:
+                pr.dump_stats(os.path.join(prof, node.fqn.strip('/').replace('/', '_')
+                                           + '.prof'))
+        else:
+            code = spin_nodes([node])
+    except ParamError as exc:
+        fatal_line(exc.fqn, str(exc))
+        node = exc.node
+        code = 2
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return code
+
+
+# ---------------------------------------------------------------------------------------
+# all nodes in one process (like a component container)
+
+# exe name -> 'module:Class' (the classes take namespace= and node_name=)
+COMPONENTS = {
+    'dynamics_sim': 'auv_dynamics_sim.dynamics_node:DynamicsNode',
+    'sim_clock': 'auv_dynamics_sim.sim_clock_node:SimClockNode',
+    'lq_controller': 'auv_lq_controller.controller_node:ControllerNode',
+    'formation_planner': 'formation_planner.planner_node:PlannerNode',
+    'target_sim': 'target_sim.target_node:TargetNode',
+}
+
+
+def read_nodes_file(path: str) -> list[tuple[str, str, str, str]]:
+    """``nodes.txt``: one node per line, ``<pkg> <exe> <namespace or /> <node_name>``."""
+    rows = []
+    with open(path, encoding='utf-8') as fh:
+        for line in fh:
+            line = line.split('#', 1)[0].strip()
+            if line:
+                pkg, exe, ns, name = line.split()[:4]
+                rows.append((pkg, exe, ns, name))
+    return rows
+
+
+def _load_class(spec: str):
+    import importlib
+    mod, cls = spec.split(':')
+    return getattr(importlib.import_module(mod), cls)
+
+
+def container_main(argv: Sequence[str] | None = None) -> int:
+    """All graph nodes of a ``nodes.txt`` in this process, on one executor.
+
+    Usage: ``python -m auv_dynamics_sim.base_node NODES_TXT --ros-args --params-file P``.
+    Nodes whose exe is not a known component (e.g. the recorder) are skipped (the
+    launcher runs them as processes).  Ends when the sim clock finishes.
+    """
+    argv = list(sys.argv[1:] if argv is None else argv)
+    if not argv or argv[0].startswith('-'):
+        print('usage: container NODES_TXT --ros-args --params-file PARAMS', file=sys.stderr)
+        return 1
+    rows = read_nodes_file(argv[0])
+    rclpy.init(args=[sys.argv[0]] + argv[1:])
+    nodes: list[GraphNode] = []
+    code = 0
+    try:
+        for _pkg, exe, ns, name in rows:
+            if exe not in COMPONENTS:
+                continue
+            cls = _load_class(COMPONENTS[exe])
+            nodes.append(cls(namespace=None if ns == '/' else ns, node_name=name))
+        clocks = [n for n in nodes if n.get_name() == 'sim_clock']
+        code = spin_nodes(nodes, until=clocks or None)
+    except ParamError as exc:
+        fatal_line(exc.fqn, str(exc))
+        nodes.append(exc.node)
+        code = 2
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        for n in nodes:
+            n.destroy_node()
+        rclpy.try_shutdown()
+    return code
+
+
+if __name__ == '__main__':
+    sys.exit(container_main())

@@ -1,0 +1,333 @@
+"""Messages <-> arrays for the dynamics and clock nodes, and the shared stamp helpers.
+
+Pure module (no ROS import at module level), so that the monolithic runner can apply the
+very same wire encoding (:func:`wire_state`) as the graph.
+
+Stamps: every lockstep message of step k carries ``t_k = k * dt`` as an exact integer
+number of nanoseconds, ``k * dt_ns`` with ``dt_ns = round(dt * 1e9)``; receivers recover
+``k`` with :func:`step_of`.  The core always gets the float time ``k * dt`` (what the
+monolithic runner uses), never a value converted back from a stamp.
+
+Odometry of a vehicle (``/auvN/odom``, also ``/acomms/auvN/state``): ``header.frame_id
+'map'``, ``child_frame_id 'auvN/base_link'``, pose position ``(X, Y, 0)``, orientation a
+quaternion about z from ``psi``, twist (body frame) ``linear = (u, v, 0)``,
+``angular.z = r``.  The heading read back is ``2 atan2(qz, qw)``, in (-pi, pi] (the
+integrator does not wrap psi; the core only uses it through sin, cos and wrapped
+differences).
+"""
+
+from __future__ import annotations
+
+import math
+import struct as _struct
+
+NS_PER_S = 1_000_000_000
+
+
+def dt_to_ns(dt: float) -> int:
+    """Step in integer nanoseconds (``round(dt * 1e9)``)."""
+    return int(round(dt * 1e9))
+
+
+def set_time(msg_time, ns: int) -> None:
+    """Write ``ns`` nanoseconds into a builtin_interfaces/Time (in place)."""
+    sec, nsec = divmod(ns, NS_PER_S)
+    msg_time.sec = sec
+    msg_time.nanosec = nsec
+
+
+def time_ns(msg_time) -> int:
+    """builtin_interfaces/Time -> integer nanoseconds."""
+    return msg_time.sec * NS_PER_S + msg_time.nanosec
+
+
+def step_of(msg_time, dt_ns: int) -> int:
+    """Step index k of a stamp (nearest multiple of dt)."""
+    ns = msg_time.sec * NS_PER_S + msg_time.nanosec
+    return (ns + dt_ns // 2) // dt_ns
+
+
+def yaw_to_quat(psi: float) -> tuple[float, float]:
+    """Heading (rad) -> quaternion ``(z, w)`` of the rotation about z."""
+    half = 0.5 * psi
+    return math.sin(half), math.cos(half)
+
+
+def quat_to_yaw(z: float, w: float) -> float:
+    """Quaternion about z ``(z, w)`` -> heading in (-pi, pi] (rad)."""
+    psi = 2.0 * math.atan2(z, w)
+    if psi > math.pi:
+        psi -= 2.0 * math.pi
+    elif psi <= -math.pi:
+        psi += 2.0 * math.pi
+    return psi
+
+
+def make_odom(child_frame: str):
+    """A reusable nav_msgs/Odometry with the frames set (``map`` -> ``child_frame``)."""
+    from nav_msgs.msg import Odometry
+    msg = Odometry()
+    msg.header.frame_id = 'map'
+    msg.child_frame_id = child_frame
+    return msg
+
+
+def fill_odom(msg, ns: int, x):
+    """Write state ``x = [u, v, r, X, Y, psi]`` and stamp ``ns`` into ``msg`` (in place)."""
+    u, v, r, X, Y, psi = x
+    set_time(msg.header.stamp, ns)
+    p = msg.pose.pose
+    p.position.x = float(X)
+    p.position.y = float(Y)
+    half = 0.5 * float(psi)
+    p.orientation.z = math.sin(half)
+    p.orientation.w = math.cos(half)
+    t = msg.twist.twist
+    t.linear.x = float(u)
+    t.linear.y = float(v)
+    t.angular.z = float(r)
+    return msg
+
+
+def odom_to_state(msg) -> list:
+    """Odometry -> ``[u, v, r, X, Y, psi]`` (list of floats)."""
+    p = msg.pose.pose
+    t = msg.twist.twist
+    o = p.orientation
+    return [t.linear.x, t.linear.y, t.angular.z, p.position.x, p.position.y,
+            quat_to_yaw(o.z, o.w)]
+
+
+def odom_pose(msg) -> tuple[float, float, float]:
+    """Odometry -> ``(X, Y, psi)``."""
+    p = msg.pose.pose
+    return p.position.x, p.position.y, quat_to_yaw(p.orientation.z, p.orientation.w)
+
+
+def make_clock(ns: int):
+    from rosgraph_msgs.msg import Clock
+    msg = Clock()
+    set_time(msg.clock, ns)
+    return msg
+
+
+def cmd_to_tau(msg) -> tuple[float, float]:
+    """JointState ``[propeller, rudder]`` -> ``(thrust N, rudder rad)``.
+
+    Thrust is ``effort[0]``, the rudder angle ``position[1]`` (INTERFACES.md).
+    """
+    return msg.effort[0], msg.position[1]
+
+
+# ------------------------------------------------------------------------------------------
+# Serialized (CDR) fast path.
+#
+# rclpy's conversion between Python message objects and the C structs costs far more
+# than the transport for these small messages (an Odometry: ~11 nested Python objects and
+# two 36-element arrays per message, ~100 us to receive and ~35 us to publish here, vs
+# ~20 us and ~7 us for the serialized bytes).  The lockstep topics are therefore
+# published as pre-serialized bytes (``Publisher.publish(bytes)``) and received with
+# ``raw=True`` subscriptions, encoded/decoded below with :mod:`struct`.  The bytes are
+# exactly the standard CDR encoding of the standard message types (XCDR1, little endian,
+# as rmw_fastrtps writes them; tests compare with ``rclpy.serialization``), so every other
+# subscriber (recorder, tools) sees ordinary messages.
+
+
+_ENCAP = b'\x00\x01\x00\x00'            # CDR little endian
+_TIME = _struct.Struct('<iI')
+_U32 = _struct.Struct('<I')
+_ODOM_DOUBLES = _struct.Struct('<85d')   # pose 7, pose cov 36, twist 6, twist cov 36
+_ZERO36 = (0.0,) * 36
+
+
+def _cdr_string(s: str, offset: int) -> bytes:
+    """CDR string (uint32 length incl. NUL, chars, NUL) at body ``offset`` (aligned 4)."""
+    b = s.encode() + b'\x00'
+    pad = (-offset) % 4
+    return b'\x00' * pad + _U32.pack(len(b)) + b
+
+
+def _header_tail(frame_id: str) -> bytes:
+    """Bytes of ``header.frame_id`` after the stamp (body offset 8)."""
+    return _cdr_string(frame_id, 8)
+
+
+def _pad(offset: int, align: int) -> bytes:
+    return b'\x00' * ((-offset) % align)
+
+
+class OdomCodec:
+    """Serialize / parse nav_msgs/Odometry with fixed frame ids.
+
+    ``encode(ns, pose7, cov36, twist6, tcov36)`` -> bytes; :func:`odom_fields` parses any
+    Odometry.
+    """
+
+    def __init__(self, frame_id: str, child_frame_id: str):
+        mid = _header_tail(frame_id)
+        off = 8 + len(mid)
+        child = _cdr_string(child_frame_id, off)
+        off += len(child)
+        mid += child + _pad(off, 8)
+        self._mid = mid
+
+    def encode(self, ns: int, pose, cov=_ZERO36, twist=(0.0,) * 6, tcov=_ZERO36) -> bytes:
+        sec, nsec = divmod(ns, NS_PER_S)
+        return b''.join((_ENCAP, _TIME.pack(sec, nsec), self._mid,
+                         _ODOM_DOUBLES.pack(*pose, *cov, *twist, *tcov)))
+
+    def encode_state(self, ns: int, x, cov=_ZERO36) -> bytes:
+        """State ``[u, v, r, X, Y, psi]`` as the Odometry of :func:`fill_odom`."""
+        u, v, r, X, Y, psi = x
+        half = 0.5 * float(psi)
+        return self.encode(ns, (float(X), float(Y), 0.0, 0.0, 0.0, math.sin(half),
+                                math.cos(half)), cov,
+                           (float(u), float(v), 0.0, 0.0, 0.0, float(r)))
+
+
+def raw_stamp_ns(buf: bytes) -> int:
+    """Stamp (ns) of a serialized message that starts with a std_msgs/Header or a Time."""
+    sec, nsec = _TIME.unpack_from(buf, 4)
+    return sec * NS_PER_S + nsec
+
+
+def raw_step(buf: bytes, dt_ns: int) -> int:
+    """Step index k of a serialized stamped message (or rosgraph_msgs/Clock)."""
+    sec, nsec = _TIME.unpack_from(buf, 4)
+    return (sec * NS_PER_S + nsec + dt_ns // 2) // dt_ns
+
+
+def _skip_string(buf: bytes, off: int) -> int:
+    """Body-relative alignment: ``off`` is an absolute offset into ``buf`` (4 = body 0)."""
+    off += (-(off - 4)) % 4
+    (n,) = _U32.unpack_from(buf, off)
+    return off + 4 + n
+
+
+def odom_fields(buf: bytes) -> tuple:
+    """Serialized Odometry -> its 85 doubles: pose (7: x y z qx qy qz qw), pose covariance
+    (36), twist (6: linear xyz, angular xyz), twist covariance (36)."""
+    off = _skip_string(buf, 12)           # header.frame_id
+    off = _skip_string(buf, off)          # child_frame_id
+    off += (-(off - 4)) % 8
+    return _ODOM_DOUBLES.unpack_from(buf, off)
+
+
+def raw_odom_state(buf: bytes) -> list:
+    """Serialized Odometry -> ``[u, v, r, X, Y, psi]`` (as :func:`odom_to_state`)."""
+    d = odom_fields(buf)
+    return [d[43], d[44], d[48], d[0], d[1], quat_to_yaw(d[5], d[6])]
+
+
+class CmdCodec:
+    """sensor_msgs/JointState ``[propeller, rudder]``: effort[0] thrust, position[1] rudder."""
+
+    def __init__(self, frame_id: str = ''):
+        head = _header_tail(frame_id)
+        off = 8 + len(head)
+        names = _pad(off, 4) + _U32.pack(2)
+        off += len(names)
+        for n in ('propeller', 'rudder'):
+            s = _cdr_string(n, off)
+            names += s
+            off += len(s)
+        self._pre = head + names
+        self._off = off                   # body offset where `position` starts
+
+    def encode(self, ns: int, thrust: float, rudder: float) -> bytes:
+        sec, nsec = divmod(ns, NS_PER_S)
+        off = self._off
+        out = [_ENCAP, _TIME.pack(sec, nsec), self._pre]
+        for values in ((0.0, float(rudder)), (), (float(thrust), 0.0)):
+            p = _pad(off, 4)
+            off += len(p) + 4
+            out += [p, _U32.pack(len(values))]
+            if values:
+                p = _pad(off, 8)
+                off += len(p) + 8 * len(values)
+                out += [p, _struct.pack(f'<{len(values)}d', *values)]
+        return b''.join(out)
+
+
+def _double_seq(buf: bytes, off: int) -> tuple:
+    off += (-(off - 4)) % 4
+    (n,) = _U32.unpack_from(buf, off)
+    off += 4
+    if n:
+        off += (-(off - 4)) % 8
+    vals = _struct.unpack_from(f'<{n}d', buf, off)
+    return vals, off + 8 * n
+
+
+def raw_cmd(buf: bytes) -> tuple[float, float]:
+    """Serialized JointState -> ``(thrust N, rudder rad)`` (effort[0], position[1])."""
+    off = _skip_string(buf, 12)           # header.frame_id
+    off += (-(off - 4)) % 4
+    (n,) = _U32.unpack_from(buf, off)
+    off += 4
+    for _ in range(n):
+        off = _skip_string(buf, off)
+    position, off = _double_seq(buf, off)
+    _velocity, off = _double_seq(buf, off)
+    effort, off = _double_seq(buf, off)
+    return effort[0], position[1]
+
+
+class PoseArrayCodec:
+    """geometry_msgs/PoseArray with a fixed frame: encode/decode (x, y, qz, qw) poses."""
+
+    def __init__(self, frame_id: str):
+        head = _header_tail(frame_id)
+        off = 8 + len(head)
+        self._head = head + _pad(off, 4)
+        self._off = off + len(_pad(off, 4)) + 4   # body offset after the count
+
+    def encode(self, ns: int, poses) -> bytes:
+        """``poses``: iterable of ``(x, y, qz, qw)``."""
+        sec, nsec = divmod(ns, NS_PER_S)
+        poses = list(poses)
+        out = [_ENCAP, _TIME.pack(sec, nsec), self._head, _U32.pack(len(poses))]
+        if poses:
+            out.append(_pad(self._off, 8))
+            for x, y, qz, qw in poses:
+                out.append(_struct.pack('<7d', x, y, 0.0, 0.0, 0.0, qz, qw))
+        return b''.join(out)
+
+
+def raw_pose_array_xy(buf: bytes) -> list[tuple[float, float]]:
+    """Serialized PoseArray -> ``[(x, y), ...]`` of its poses."""
+    off = _skip_string(buf, 12)
+    off += (-(off - 4)) % 4
+    (n,) = _U32.unpack_from(buf, off)
+    off += 4
+    if not n:
+        return []
+    off += (-(off - 4)) % 8
+    out = []
+    for i in range(n):
+        x, y = _struct.unpack_from('<2d', buf, off + 56 * i)
+        out.append((x, y))
+    return out
+
+
+def encode_clock(ns: int) -> bytes:
+    """rosgraph_msgs/Clock serialized."""
+    sec, nsec = divmod(ns, NS_PER_S)
+    return _ENCAP + _TIME.pack(sec, nsec)
+
+
+_WIRE_ODOM = None
+
+
+def wire_state(x) -> list:
+    """The state ``x`` as a subscriber of ``/auvN/odom`` (or ``/auvN/reference``) gets it.
+
+    Encodes and decodes with the nodes' own codec: u, v, r, X, Y are exact; the heading
+    becomes ``2 atan2(qz, qw)`` of its quaternion, i.e. wrapped to (-pi, pi] and possibly
+    1 ulp off.  The monolithic runner applies this where the graph sends a state over a
+    topic so that both feed the core bit-identical numbers.
+    """
+    global _WIRE_ODOM
+    if _WIRE_ODOM is None:
+        _WIRE_ODOM = OdomCodec('map', 'wire')
+    return raw_odom_state(_WIRE_ODOM.encode_state(0, x))

@@ -1,0 +1,29 @@
+"""Serialized messages for the target node (pure module, no ROS import).
+
+* ``/target/odom`` (nav_msgs/Odometry, ground truth): frame ``map``, child ``target``,
+  pose ``(x, y, 0)`` with heading ``psi`` as a quaternion about z, ``twist.linear.x`` =
+  speed (body frame), ``twist.angular.z`` = heading rate of the last step
+  (:func:`encode_target_odom`).
+* Vehicle poses from ``/auvN/odom``: :func:`raw_odom_pose`.
+* Contacts -> ``/auvN/sonar/contacts``: :func:`formation_planner.conversions.contacts_poses`
+  with :class:`~auv_dynamics_sim.conversions.PoseArrayCodec` (PoseArray in
+  ``auvN/base_link``, empty = no detection).
+"""
+
+from __future__ import annotations
+
+from auv_dynamics_sim.conversions import OdomCodec, odom_fields, quat_to_yaw, yaw_to_quat
+
+
+def raw_odom_pose(buf: bytes) -> tuple[float, float, float]:
+    """Serialized Odometry -> ``(X, Y, psi)``."""
+    d = odom_fields(buf)
+    return d[0], d[1], quat_to_yaw(d[5], d[6])
+
+
+def encode_target_odom(codec: OdomCodec, ns: int, x: float, y: float, psi: float,
+                       speed: float, rate: float = 0.0) -> bytes:
+    """Target ground truth ``(x, y, psi, speed, rate)`` -> serialized Odometry."""
+    qz, qw = yaw_to_quat(float(psi))
+    return codec.encode(ns, (float(x), float(y), 0.0, 0.0, 0.0, qz, qw),
+                        twist=(float(speed), 0.0, 0.0, 0.0, 0.0, float(rate)))

@@ -1,0 +1,251 @@
+"""Unit tests of the graph's ROS-side helpers (no node processes).
+
+* ``params_spec.validate_flat``: defaults, strict types (no silent int -> double), ranges,
+  choices, required and unknown names, one-line messages; every package's SPECS build
+  their core configs; ParameterDescriptors carry description, unit, range, read_only.
+* The serialized (CDR) fast path: our bytes deserialize with rclpy to the same message,
+  and we parse rclpy's bytes to the same numbers, for every message type we use.
+* GraphWire: the acoustic packet round trip keeps every PeerMessage field.
+"""
+
+import math
+import random
+
+import numpy as np
+import pytest
+
+from auv_dynamics_sim import conversions as C
+from auv_dynamics_sim.params_spec import ParamSpec, check_value, validate_flat
+
+SPECS = [
+    ParamSpec('L', 15.0, 'lead distance', 'm', min=0.0),
+    ParamSpec('n', 3, 'count', min=1, max=9),
+    ParamSpec('law', 'seed', 'law', choices=('seed', 'improved')),
+    ParamSpec('on', False, 'switch'),
+    ParamSpec('Q', [1.0] * 6, 'weights', length=(6, 36)),
+    ParamSpec('index', None, 'vehicle', type='integer', min=0),
+    ParamSpec('names', [], 'names', type='string_array'),
+]
+
+
+def test_validate_fills_defaults_and_normalises():
+    v = validate_flat(SPECS, {'index': 2}, 'src')
+    assert v == {'L': 15.0, 'n': 3, 'law': 'seed', 'on': False, 'Q': (1.0,) * 6, 'index': 2,
+                 'names': ()}
+    v = validate_flat(SPECS, {'index': 0, 'Q': [2.0] * 36, 'names': ['a']}, 'src')
+    assert v['Q'] == (2.0,) * 36 and v['names'] == ('a',)
+
+
+@pytest.mark.parametrize('flat, words', [
+    ({'index': 0, 'L': 2}, ['parameter L', 'expected a double', 'found integer 2']),
+    ({'index': 0, 'L': 'far'}, ['parameter L', 'expected a double', "found string 'far'"]),
+    ({'index': 0, 'L': -1.0}, ['parameter L', 'expected >= 0.0 m', 'found -1.0']),
+    ({'index': 0, 'L': math.nan}, ['parameter L', 'expected a finite number']),
+    ({'index': 0, 'n': 10}, ['parameter n', 'expected <= 9', 'found 10']),
+    ({'index': 0, 'n': 2.0}, ['parameter n', 'expected an integer', 'found double 2.0']),
+    ({'index': 0, 'n': True}, ['parameter n', 'expected an integer', 'found bool True']),
+    ({'index': 0, 'law': 'best'}, ['parameter law', "one of 'seed', 'improved'", "'best'"]),
+    ({'index': 0, 'Q': [1.0] * 5}, ['parameter Q', 'expected length 6 or 36', 'length 5']),
+    ({'index': 0, 'Q': [1, 2, 3, 4, 5, 6]}, ['parameter Q', 'expected a double array',
+                                             'integer array']),
+    ({}, ['parameter index', 'expected an integer', 'required, not set']),
+    ({'index': 0, 'Lx': 1.0}, ['parameter Lx', 'unknown name']),
+])
+def test_validate_errors_name_the_parameter(flat, words):
+    with pytest.raises(ValueError) as exc:
+        validate_flat(SPECS, flat, '/auv0/node')
+    msg = str(exc.value)
+    assert msg.startswith('/auv0/node: parameter ') and '\n' not in msg
+    for w in words:
+        assert w in msg, msg
+
+
+def test_spec_needs_a_type_when_required_and_a_valid_default():
+    with pytest.raises(ValueError):
+        ParamSpec('x', None, 'required without a type')
+    with pytest.raises(ValueError):
+        ParamSpec('x', -1.0, 'bad default', min=0.0)
+    assert check_value(ParamSpec('a', [0.0], 'arr'), [], 's') == ()
+
+
+def test_package_specs_build_the_core_configs():
+    from auv_dynamics_sim import params as dyn
+    from auv_lq_controller import params as ctrl
+    from auv_lq_controller.lq import ControllerConfig
+    from formation_planner import params as plan
+    from formation_planner.planner import PlannerConfig
+    from target_sim import params as tgt
+    from target_sim.motion import TargetConfig
+    from target_sim.sonar import SonarConfig
+    rp, x0, dt, sub = dyn.build({'index': 1, 'initial_state': [1.0, 0.0, 0.0, 2.0, 3.0, 0.5]})
+    assert rp.profile == 'seed' and dt == 0.1 and sub == 1
+    np.testing.assert_array_equal(x0, [1.0, 0.0, 0.0, 2.0, 3.0, 0.5])
+    cfg = ctrl.build({'index': 0})
+    assert isinstance(cfg, ControllerConfig)
+    np.testing.assert_array_equal(np.diag(cfg.R), [5.0, 500.0])
+    full = ctrl.build({'index': 0, 'Q': list(np.diag([0.0, 0, 0, 500, 500, 1500.0]).ravel()),
+                       'R': [5.0, 0.0, 0.0, 500.0]})
+    np.testing.assert_array_equal(full.Q, cfg.Q)
+    pc = plan.build({'index': 2, 'n_vehicles': 3,
+                     'track_slots': [0.0, 0.0, 0.0, 7.0, 0.0, -7.0]})
+    assert isinstance(pc, PlannerConfig) and pc.track_formation.slots[1] == (0.0, 7.0)
+    t, s, seed, n = tgt.build({'n_vehicles': 2, 'waypoints': [1.0, 2.0, 3.0, 4.0]})
+    assert isinstance(t, TargetConfig) and isinstance(s, SonarConfig)
+    assert t.waypoints == ((1.0, 2.0), (3.0, 4.0)) and (seed, n) == (0, 2)
+    clock = dyn.build_clock({'n_steps': 10})
+    assert clock['mode'] == 'lockstep' and clock['extra_ready'] == ()
+
+
+@pytest.mark.parametrize('builder, flat, words', [
+    ('formation_planner', {'index': 3, 'n_vehicles': 3}, ['parameter index', '[0, 2]']),
+    ('formation_planner', {'index': 0, 'n_vehicles': 3, 'track_slots': [0.0, 0.0, 1.0]},
+     ['track_slots', 'even']),
+    ('lq_controller', {'index': 0, 'R': [5.0, -1.0]}, ['R', 'positive definite']),
+    ('dynamics_sim', {'index': 0, 'params_file': '/nonexistent.yaml'}, ['params_file']),
+])
+def test_builders_raise_one_line(builder, flat, words):
+    import importlib
+    mod = {'formation_planner': 'formation_planner.params',
+           'lq_controller': 'auv_lq_controller.params',
+           'dynamics_sim': 'auv_dynamics_sim.params'}[builder]
+    with pytest.raises(ValueError) as exc:
+        importlib.import_module(mod).build(flat, f'/auv0/{builder}')
+    msg = str(exc.value)
+    assert msg.startswith(f'/auv0/{builder}') and '\n' not in msg
+    for w in words:
+        assert w in msg, msg
+
+
+def test_coerce_numbers_for_generators():
+    from auv_dynamics_sim.params import coerce_numbers
+    out = coerce_numbers(SPECS, {'L': 2, 'n': 3, 'Q': [1, 2, 3, 4, 5, 6], 'law': 'seed'})
+    assert out == {'L': 2.0, 'n': 3, 'Q': [1.0, 2.0, 3.0, 4.0, 5.0, 6.0], 'law': 'seed'}
+    assert isinstance(out['L'], float) and isinstance(out['n'], int)
+
+
+def test_descriptors():
+    from rcl_interfaces.msg import ParameterType
+    from auv_dynamics_sim.base_node import descriptor_for
+    d = descriptor_for(SPECS[0])
+    assert d.read_only and d.type == ParameterType.PARAMETER_DOUBLE
+    assert d.description == 'lead distance [m]'
+    assert d.floating_point_range[0].from_value == 0.0
+    d = descriptor_for(SPECS[1])
+    assert (d.integer_range[0].from_value, d.integer_range[0].to_value) == (1, 9)
+    assert 'one of: seed, improved' in descriptor_for(SPECS[2]).additional_constraints
+
+
+# ---- CDR fast path ------------------------------------------------------------------------
+
+@pytest.mark.parametrize('frame, child', [('map', 'auv0/base_link'),
+                                          ('map', 'auv12/target_estimate'), ('', ''),
+                                          ('abc', 'ab'), ('abcd', 'abcde')])
+def test_odom_codec_matches_rclpy(frame, child):
+    from nav_msgs.msg import Odometry
+    from rclpy.serialization import deserialize_message, serialize_message
+    rnd = random.Random(1)
+    codec = C.OdomCodec(frame, child)
+    x = [1.5, -0.2, 0.01, 12.3, -45.6, 2.5]
+    cov = [rnd.random() for _ in range(36)]
+    ns = 123_456_789_012
+    ours = codec.encode_state(ns, x, cov)
+    ref = C.fill_odom(C.make_odom(child), ns, x)
+    ref.header.frame_id = frame
+    ref.pose.covariance = cov
+    assert str(deserialize_message(ours, Odometry)) == str(ref)
+    theirs = serialize_message(ref)
+    assert C.raw_odom_state(theirs) == C.odom_to_state(ref)
+    assert list(C.odom_fields(theirs)[7:43]) == cov
+    assert C.raw_step(theirs, 100_000_000) == 1235
+    assert C.raw_stamp_ns(theirs) == ns
+
+
+@pytest.mark.parametrize('frame', ['', 'x', 'abcd', 'abcde'])
+def test_cmd_codec_matches_rclpy(frame):
+    from rclpy.serialization import deserialize_message, serialize_message
+    from sensor_msgs.msg import JointState
+    ours = C.CmdCodec(frame).encode(5_300_000_000, 12.5, -0.1)
+    ref = JointState(name=['propeller', 'rudder'], position=[0.0, -0.1], effort=[12.5, 0.0])
+    ref.header.frame_id = frame
+    ref.header.stamp.sec, ref.header.stamp.nanosec = 5, 300_000_000
+    assert str(deserialize_message(ours, JointState)) == str(ref)
+    assert C.raw_cmd(serialize_message(ref)) == (12.5, -0.1)
+    other = JointState(name=['a', 'bb', 'ccc'], position=[1.0, 2.0, 3.0],
+                       velocity=[1.0], effort=[4.0, 5.0, 6.0])
+    assert C.raw_cmd(serialize_message(other)) == (4.0, 2.0)
+
+
+@pytest.mark.parametrize('poses', [[], [(1.0, 2.0, 0.3, 0.9)],
+                                   [(1.0, 2.0, 0.3, 0.9), (-3.0, 4.0, 0.0, 1.0)]])
+def test_pose_array_codec_matches_rclpy(poses):
+    from geometry_msgs.msg import Pose, PoseArray
+    from rclpy.serialization import deserialize_message, serialize_message
+    ours = C.PoseArrayCodec('auv10/base_link').encode(7_000_000_000, poses)
+    ref = PoseArray()
+    ref.header.frame_id = 'auv10/base_link'
+    ref.header.stamp.sec = 7
+    for x, y, qz, qw in poses:
+        p = Pose()
+        p.position.x, p.position.y, p.orientation.z, p.orientation.w = x, y, qz, qw
+        ref.poses.append(p)
+    assert str(deserialize_message(ours, PoseArray)) == str(ref)
+    assert C.raw_pose_array_xy(serialize_message(ref)) == [(x, y) for x, y, _, _ in poses]
+
+
+def test_clock_codec():
+    from rclpy.serialization import serialize_message
+    from rosgraph_msgs.msg import Clock
+    c = Clock()
+    c.clock.sec, c.clock.nanosec = 3, 100
+    assert C.encode_clock(3_000_000_100) == serialize_message(c)
+
+
+@pytest.mark.parametrize('psi', [0.0, 1.0, -1.0, math.pi, -math.pi + 1e-12, 3.5, -7.0, 40.0])
+def test_heading_round_trip(psi):
+    w = C.quat_to_yaw(*C.yaw_to_quat(psi))
+    assert -math.pi < w <= math.pi
+    assert abs(math.remainder(w - psi, 2 * math.pi)) < 1e-14
+    x = [1.0, 0.1, 0.01, 5.0, -6.0, psi]
+    assert C.wire_state(x)[:5] == x[:5]
+
+
+@pytest.mark.parametrize('est', [
+    None,
+    dict(stamp=1.2, x=3.0, y=4.0),
+    dict(stamp=1.2, x=3.0, y=4.0, heading=0.7, speed=1.5),
+    dict(stamp=1.2, x=3.0, y=4.0, heading=None, speed=0.0),
+    dict(stamp=2.5, x=-3.0, y=4.5, heading=-2.9, speed=1.2,
+         cov=np.arange(16.0).reshape(4, 4) / 7.0),
+])
+@pytest.mark.parametrize('mode', ['search', 'track'])
+def test_acoustic_packet_round_trip(est, mode):
+    from formation_planner.conversions import GraphWire
+    from formation_planner.estimator import TargetEstimate
+    from formation_planner.planner import PeerMessage
+    target = TargetEstimate(**est) if est is not None else None
+    msg = PeerMessage(2, 3.4, [1.0, 0.1, 0.01, 5.0, -6.0, 1.1], mode, target)
+    got = GraphWire().peer(msg)
+    assert (got.index, got.stamp, got.mode) == (2, 3.4, mode)
+    np.testing.assert_array_equal(got.state[:5], msg.state[:5])
+    if target is None:
+        assert got.target is None
+        return
+    t = got.target
+    assert (t.stamp, t.x, t.y, t.heading, t.speed) == (target.stamp, target.x, target.y,
+                                                       target.heading, target.speed)
+    if target.cov is None:
+        assert t.cov is None
+    else:
+        np.testing.assert_array_equal(t.cov, target.cov)
+
+
+def test_contacts_round_trip():
+    from formation_planner.conversions import GraphWire
+    from formation_planner.estimator import Contact
+    cs = [Contact(1.0, 30.0, 0.4), Contact(1.0, 12.0, -2.0)]
+    got = GraphWire().contacts(cs, 1.0)
+    for a, b in zip(got, cs):
+        assert a.stamp == b.stamp
+        assert a.rng == pytest.approx(b.rng, rel=1e-15)
+        assert a.rel_bearing == pytest.approx(b.rel_bearing, abs=1e-15)
+    assert GraphWire().contacts([], 1.0) == []
