@@ -8,7 +8,6 @@ path and the launcher runs check scripts/run_formation.sh.  Each GraphRun ends w
 post-shutdown checks (exit codes 0, no traceback in any output).
 """
 
-import inspect
 import math
 import subprocess
 import sys
@@ -159,35 +158,23 @@ def test_graph_matches_runner(run1):
 
     The graph rounds headings (quaternions) and contacts (base_link points) at the last
     bit; this closed loop amplifies a 1e-16 difference to ~0.3 m over scenario 1, so the
-    runner must apply the same wire (formation_planner.conversions.GraphWire).  Until the
-    runner offers ``run(sc, wire=True)`` the test checks bit-identity up to the first
-    contact and xfails after it.
+    runner applies the same wire (``run(sc, wire=True)``, the default,
+    formation_planner.conversions.GraphWire).
     """
     from auv_bringup import runner
     from auv_bringup.scenario import load_scenario
     sc = load_scenario('scenario1', n_vehicles=N_VEH, duration=DURATION)
-    wired = 'wire' in inspect.signature(runner.run).parameters
-    H = runner.run(sc, wire=True).histories if wired else runner.run(sc).histories
+    H = runner.run(sc, wire=True).histories
+    assert np.any(H.mode[:, 0] > 0), 'the run must include the detection and the switch'
     err = 0.0
-    first_diff = None
     for i in range(N_VEH):
         xs = np.array([x for _, x in _states(run1.probe, i)])
+        assert len(xs) == len(H.t)
         d = np.abs(xs[:, 3:5] - H.x[:len(xs), i, 3:5]).max(axis=1)
         err = max(err, float(d.max()))
-        nz = np.nonzero(d)[0]
-        if len(nz):
-            first_diff = int(nz[0]) if first_diff is None else min(first_diff, int(nz[0]))
         tau = np.array([t for _, t in run1.probe.cmd[i]])
-        if wired:
-            np.testing.assert_allclose(tau, H.tau[:, i], rtol=0, atol=1e-9)
-    if wired:
-        assert err <= 1e-6, f'max position difference graph vs runner {err:.3g} m'
-        return
-    k_contact = int(np.argmax(H.mode[:, 0] > 0))
-    assert first_diff is None or first_diff > k_contact, (first_diff, k_contact)
-    if err > 1e-6:
-        pytest.xfail(f'runner without the graph wire: bit-identical until step {first_diff} '
-                     f'(first contact at step {k_contact}), then {err:.3g} m apart')
+        np.testing.assert_allclose(tau, H.tau[:, i], rtol=0, atol=1e-9)
+    assert err <= 1e-6, f'max position difference graph vs runner {err:.3g} m'
 
 
 # ---- more runs ----------------------------------------------------------------------------
