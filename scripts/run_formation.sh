@@ -14,7 +14,7 @@
 #   --container         all graph nodes in ONE process on one executor (like a component
 #                       container); the recorder stays a separate process
 #   --executor E        events (default; rclpy's C++ EventsExecutor) | single
-#   --stop-timeout S    seconds to wait after SIGINT and after SIGTERM (default 5)
+#   --stop-timeout S    seconds to wait after SIGINT and after SIGTERM (default 10)
 #   --extra-params F    a further ROS 2 params file given to every node after params.yaml
 #                       (overrides, e.g. '/auv1/formation_planner: ros__parameters: ...')
 #   --no-analysis       do not print the metrics summary at the end
@@ -39,7 +39,7 @@ OUT=''
 DOMAIN=''
 RECORD=1
 CONTAINER=0
-STOP_TIMEOUT=5
+STOP_TIMEOUT=10
 EXTRA_PARAMS=''
 ANALYSIS=1
 scenario_set=0

@@ -67,6 +67,8 @@ def main(argv=None) -> int:
     ap.add_argument('--short', type=float, default=30.0, help='short run, sim s')
     ap.add_argument('--long', type=float, default=90.0, help='long run, sim s')
     ap.add_argument('--record', action='store_true', help='also run the recorder')
+    ap.add_argument('--no-container', action='store_true',
+                    help='skip the all-nodes-in-one-process (--container) runs')
     ap.add_argument('--out', default='bench/results.json')
     args = ap.parse_args(argv)
     extra = [] if args.record else ['--no-record']
@@ -83,31 +85,39 @@ def main(argv=None) -> int:
                          / 1024.0}
     print(f'monolithic runner, {sc.n_vehicles} vehicles: real-time factor {runner_rtf:.0f}',
           flush=True)
-    base = None
-    for n in args.vehicles:
-        rtf, w1, w2 = marginal_rtf(args.scenario, n, args.short, args.long, extra, domain)
-        cost = sc.dt / rtf                          # wall seconds per step
-        if base is None:
-            base = (n, cost)
-        row = {'vehicles': n, 'real_time_factor': rtf, 'steps_per_s': 1.0 / cost,
-               'wall_per_step_ms': 1e3 * cost, 'cost_per_step_vs_first': cost / base[1],
-               'vehicles_vs_first': n / base[0], 'wall_short_s': w1, 'wall_long_s': w2}
-        results['graph'].append(row)
-        print(f'node graph, {n} vehicles: real-time factor {rtf:.1f} '
-              f'({1e3 * cost:.2f} ms per step)', flush=True)
-    g3 = next((g for g in results['graph'] if g['vehicles'] == sc.n_vehicles), None)
+    base = {}
+    layouts = [('processes', [])] + ([] if args.no_container else [('container',
+                                                                     ['--container'])])
+    for layout, flags in layouts:
+        for n in args.vehicles:
+            rtf, w1, w2 = marginal_rtf(args.scenario, n, args.short, args.long,
+                                       extra + flags, domain)
+            cost = sc.dt / rtf                          # wall seconds per step
+            base.setdefault(layout, (n, cost))
+            b = base[layout]
+            row = {'layout': layout, 'vehicles': n, 'real_time_factor': rtf,
+                   'steps_per_s': 1.0 / cost, 'wall_per_step_ms': 1e3 * cost,
+                   'cost_per_step_vs_first': cost / b[1], 'vehicles_vs_first': n / b[0],
+                   'wall_short_s': w1, 'wall_long_s': w2}
+            results['graph'].append(row)
+            print(f'node graph ({layout}), {n} vehicles: real-time factor {rtf:.1f} '
+                  f'({1e3 * cost:.2f} ms per step)', flush=True)
+    g3 = next((g for g in results['graph'] if g['vehicles'] == sc.n_vehicles
+               and g['layout'] == 'processes'), None)
     results['graph_vs_runner'] = g3['real_time_factor'] / runner_rtf if g3 else None
     results['children_peak_rss_MiB'] = (
         resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024.0)
 
     print()
     print(f'| configuration ({args.scenario}, dt = {sc.dt:g} s, lockstep) | real-time factor '
-          f'| ms per step | cost per step vs {base[0]} vehicles |')
+          f'| ms per step | cost per step vs {args.vehicles[0]} vehicles |')
     print('|---|---|---|---|')
     print(f'| monolithic runner, {sc.n_vehicles} vehicles, one process | {runner_rtf:.0f} | '
           f'{1e3 / results["runner"]["steps_per_s"]:.3f} | |')
     for g in results['graph']:
-        print(f'| node graph, {g["vehicles"]} vehicles ({3 * g["vehicles"] + 2} processes) | '
+        where = (f'{3 * g["vehicles"] + 2} processes' if g['layout'] == 'processes'
+                 else 'all nodes in one process')
+        print(f'| node graph, {g["vehicles"]} vehicles ({where}) | '
               f'{g["real_time_factor"]:.1f} | {g["wall_per_step_ms"]:.2f} | '
               f'{g["cost_per_step_vs_first"]:.2f} (vehicles x{g["vehicles_vs_first"]:.2f}) |')
     if results['graph_vs_runner']:
