@@ -89,8 +89,13 @@ class Probe:
         from sensor_msgs.msg import JointState
         from std_msgs.msg import Float64MultiArray, String
 
-        from auv_dynamics_sim.base_node import (LATCHED_QOS, LOCKSTEP_QOS,
-                                                READY_READER_QOS)
+        from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+        from auv_dynamics_sim.base_node import LATCHED_QOS, READY_READER_QOS
+        # keep-all, like the recorder: the probe is outside the barrier and may fall behind
+        # on a loaded machine; a keep-last reader would then lose samples
+        LOCKSTEP_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE,
+                                  history=HistoryPolicy.KEEP_ALL)
         from auv_dynamics_sim.conversions import (dt_to_ns, odom_fields, raw_cmd,
                                                   raw_odom_state, raw_step)
         self._rclpy = rclpy
