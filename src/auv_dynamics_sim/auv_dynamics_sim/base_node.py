@@ -72,6 +72,11 @@ DIAG_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
 
 READY_TOPIC = '/sim/ready'
 STATUS_TOPIC = '/sim/status'
+ALIVE_TOPIC = '/sim/alive'      # transient local: the clock's live-set history (JSON)
+FUTURE_STEPS = 100_000          # lockstep: an input stamped further ahead is rejected
+MAX_ABS = 1e7                   # |value| above this in an input field: rejected ('huge')
+LATE_REPUBLISH_S = 0.5          # wall s without output before a late subscriber gets it
+REJECTED = object()             # a lockstep slot filled by a rejected input (hold)
 DIAG_EVERY = 50                 # steps between /diagnostics messages
 INPUT_WARN_S = 10.0             # wall s a step may wait for its inputs before a warning
 READY_POLL_S = 0.02             # wall s between endpoint-match checks at start-up
@@ -88,6 +93,14 @@ _TYPE_ENUMS = {
     'double_array': Parameter.Type.DOUBLE_ARRAY, 'integer_array': Parameter.Type.INTEGER_ARRAY,
     'string_array': Parameter.Type.STRING_ARRAY,
 }
+
+
+class RejectInput(ValueError):
+    """Raised by an input decoder: the message is rejected for ``reason``."""
+
+    def __init__(self, reason: str):
+        super().__init__(reason)
+        self.reason = reason
 
 
 class ParamError(Exception):
@@ -206,6 +219,13 @@ class GraphNode(Node):
         self._ready_timer = None
         self._watchdog = None
         self._tick_sub = None
+        self.tick_k = -1                # realtime: latest /clock step
+        self.rejects: dict[str, int] = {}   # 'rejected_<reason>:<topic>' -> count
+        self.core_errors = 0
+        self.alive_hist: dict[int, list] = {}   # vehicle -> [(from step, alive bool)]
+        self._alive_sub = None
+        self._republish: list = []      # [publisher, last bytes, subscription count]
+        self._republish_timer = None
 
     def _check_index_namespace(self, source: str) -> None:
         """A per-vehicle node in ``/auvN`` must have ``index`` N."""
@@ -274,7 +294,10 @@ class GraphNode(Node):
 
     # ---- realtime ----------------------------------------------------------------------
     def _on_tick_msg(self, msg: bytes) -> None:
-        self.on_tick(raw_step(msg, self.dt_ns))
+        k = raw_step(msg, self.dt_ns)
+        if k > self.tick_k:
+            self.tick_k = k
+        self.on_tick(k)
 
     def on_tick(self, k: int) -> None:
         """Hook (realtime mode): /clock says t_k."""
@@ -314,6 +337,121 @@ class GraphNode(Node):
         """Hook: extra (key, value) pairs for /diagnostics."""
         return []
 
+    # ---- bad input -----------------------------------------------------------------------
+    def reject(self, reason: str, topic: str) -> None:
+        """Count a rejected input (``rejected_<reason>:<topic>`` on /diagnostics)."""
+        key = f'rejected_{reason}:{topic}'
+        n = self.rejects.get(key, 0)
+        self.rejects[key] = n + 1
+        if n == 0:                      # one warning per topic and reason
+            self.get_logger().warning(f'rejected input on {topic}: {reason} (held the last '
+                                      f'good value; counted on /diagnostics as {key})')
+
+    def screen(self, topic: str, buf: bytes, decode: Callable, k_min: int,
+               frame: str | None = None, numbers: Callable | None = None,
+               k_max: int | None = None):
+        """Check a serialized input; returns ``(k, value)``.
+
+        ``k`` None: dropped (malformed stamp, stamped before ``k_min`` = 'past', or more
+        than FUTURE_STEPS (lockstep) / 2 steps (realtime) after it = 'future').
+        ``value`` :data:`REJECTED`: the stamp is usable but the content is not (wrong
+        frame id, malformed, NaN, Inf or > MAX_ABS): lockstep holds the last good value
+        for step k.  ``numbers(buf)`` gives the floats to check (default: ``decode``);
+        ``k_max`` overrides the 'future' horizon (a node that joins a running graph).
+        """
+        try:
+            k = raw_step(buf, self.dt_ns)
+        except Exception:               # noqa: BLE001 - any malformed buffer
+            self.reject('malformed', topic)
+            return None, None
+        if k < k_min:
+            self.reject('past', topic)
+            return None, None
+        horizon = (max(self.tick_k, k_min) + 2) if self.realtime else k_min + FUTURE_STEPS
+        if k_max is not None:
+            horizon = k_max
+        if k > horizon:
+            self.reject('future', topic)
+            return None, None
+        if frame is not None:
+            try:
+                f = raw_frame_id(buf)
+            except Exception:           # noqa: BLE001
+                f = None
+            if f != frame:
+                self.reject('frame', topic)
+                return k, REJECTED
+        try:
+            value = decode(buf)
+            nums = numbers(buf) if numbers is not None else value
+            reason = bad_numbers(nums)
+        except RejectInput as exc:
+            reason = exc.reason
+        except Exception:               # noqa: BLE001 - wrong lengths, bad codes ...
+            self.reject('malformed', topic)
+            return k, REJECTED
+        if reason:
+            self.reject(reason, topic)
+            return k, REJECTED
+        return k, value
+
+    # ---- live set (lockstep, published by the sim clock) ----------------------------------
+    def follow_alive(self) -> None:
+        """Subscribe to the clock's live set (:data:`ALIVE_TOPIC`)."""
+        self._alive_sub = self.create_subscription(String, ALIVE_TOPIC, self._on_alive_msg,
+                                                   LATCHED_QOS)
+
+    def _on_alive_msg(self, msg: String) -> None:
+        try:
+            self.alive_hist = parse_alive(msg.data)
+        except Exception:               # noqa: BLE001
+            self.reject('malformed', ALIVE_TOPIC)
+            return
+        self.on_alive()
+
+    def on_alive(self) -> None:
+        """Hook: the live set changed."""
+
+    def alive_at(self, j: int, k: int) -> bool:
+        """Is vehicle j part of the run at step k (its step-k outputs count)?"""
+        return alive_at(self.alive_hist, j, k)
+
+    # ---- late subscribers (a restarted node) -----------------------------------------------
+    def republish_to_late(self, pub: Publisher) -> list:
+        """Re-send ``pub``'s last message to a subscriber that matched late (restarted node).
+
+        Returns the slot ``[pub, last bytes, subscription count when it was published,
+        wall time]``; the caller stores each message with :meth:`published`.  The last
+        message is sent again only when the node has published nothing for
+        ``LATE_REPUBLISH_S`` (it waits: a consumer died or matched late) and a subscriber has appeared
+        since, so a healthy run never sees a duplicate.
+        """
+        slot = [pub, None, 0, 0.0]
+        self._republish.append(slot)
+        if self._republish_timer is None:
+            self._republish_timer = self.create_timer(0.25, self._check_late,
+                                                      clock=self._steady)
+        return slot
+
+    @staticmethod
+    def published(slot: list, msg: bytes) -> None:
+        slot[1] = msg
+        slot[3] = time.monotonic()
+        slot[2] = -1                    # read on the next check
+
+    def _check_late(self) -> None:
+        now = time.monotonic()
+        for slot in self._republish:
+            n = slot[0].get_subscription_count()
+            if slot[2] < 0 or n < slot[2]:
+                slot[2] = n
+            elif n > slot[2] and slot[1] is not None and now - slot[3] > LATE_REPUBLISH_S:
+                slot[0].publish(slot[1])
+                slot[2] = n
+                self.get_logger().info(f'{slot[0].topic_name}: a new subscriber while '
+                                       f'waiting: last message sent again')
+
+
     def publish_diagnostics(self, k: int) -> None:
         st = self._diag_status
         stale = self.n_stale > 0
@@ -326,6 +464,13 @@ class GraphNode(Node):
                   ('step_wait_mean_ms', f'{1e3 * self._wait_sum / max(k, 1):.3f}'),
                   ('step_wait_max_ms', f'{1e3 * self._wait_max:.3f}')]
         values += self.diag_values()
+        values += sorted(self.rejects.items())
+        if self.core_errors:
+            values.append(('core_errors', str(self.core_errors)))
+        if self.rejects or self.core_errors:
+            st.level = max(st.level, DiagnosticStatus.WARN)
+            st.message += f'; {sum(self.rejects.values())} inputs rejected'
+        values = [(a, str(b)) for a, b in values]
         st.values = [KeyValue(key=a, value=b) for a, b in values]
         self._diag.header.stamp.sec, self._diag.header.stamp.nanosec = divmod(
             self.ns_of(k), 1_000_000_000)
@@ -336,6 +481,65 @@ class GraphNode(Node):
         self.exit_code = code
         if not self.done.done():
             self.done.set_result(code)
+
+
+# ---------------------------------------------------------------------------------------
+# input checks and the live set (pure helpers)
+
+def raw_frame_id(buf: bytes) -> str:
+    """``header.frame_id`` of a serialized message starting with a std_msgs/Header."""
+    import struct
+    (n,) = struct.unpack_from('<I', buf, 12)
+    if n == 0 or 16 + n > len(buf):
+        raise ValueError('bad string')
+    return buf[16:16 + n - 1].decode()
+
+
+def bad_numbers(values) -> str | None:
+    """'nan', 'inf', 'huge' (|x| > MAX_ABS) for the first bad float of a (nested) sequence."""
+    import math
+    stack = [values]
+    while stack:
+        v = stack.pop()
+        if isinstance(v, float) or isinstance(v, int):
+            if v != v:
+                return 'nan'
+            if math.isinf(v):
+                return 'inf'
+            if abs(v) > MAX_ABS:
+                return 'huge'
+        elif v is None or isinstance(v, str):
+            continue
+        else:
+            try:
+                stack.extend(v)
+            except TypeError:
+                f = getattr(v, '__dict__', None)
+                if f is not None:
+                    stack.extend(f.values())
+    return None
+
+
+def parse_alive(text: str) -> dict[int, list]:
+    """``/sim/alive`` JSON -> ``{vehicle: [(from step, alive), ...]}`` (sorted)."""
+    import json
+    doc = json.loads(text)
+    out: dict[int, list] = {}
+    for j, k, a in doc['events']:
+        out.setdefault(int(j), []).append((int(k), bool(a)))
+    for v in out.values():
+        v.sort()
+    return out
+
+
+def alive_at(hist: dict[int, list], j: int, k: int) -> bool:
+    alive = True
+    for k_from, a in hist.get(j, ()):
+        if k_from <= k:
+            alive = a
+        else:
+            break
+    return alive
 
 
 # ---------------------------------------------------------------------------------------

@@ -7,6 +7,12 @@ tau_{k-1}, dt, params, substeps)`` and ``/auvN/odom`` stamped ``t_k``.  Realtime
 ``/clock`` tick ``t_k``, integrate with the latest command (held; counted stale when older
 than ``t_{k-1}``).
 
+Bad input: a command with NaN/Inf/huge values, wrong array lengths or a wrong frame is
+rejected and counted (``rejected_<reason>:/auvN/cmd`` on /diagnostics); in lockstep its
+step is integrated with the last good command (held), a command stamped before the step
+being computed is dropped ('past').  A new subscriber of ``odom`` (a restarted
+controller/planner) gets the last odometry again.
+
 Subscribes ``/clock`` (own reliable subscription; lockstep gate), ``cmd``; publishes
 ``odom``.
 """
@@ -18,7 +24,8 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 
 from auv_dynamics_sim import params as P
-from auv_dynamics_sim.base_node import LOCKSTEP_PUB_QOS, LOCKSTEP_QOS, GraphNode, main_for
+from auv_dynamics_sim.base_node import (LOCKSTEP_PUB_QOS, LOCKSTEP_QOS, REJECTED, GraphNode,
+                                        main_for)
 from auv_dynamics_sim.conversions import OdomCodec, raw_cmd, raw_step
 from auv_dynamics_sim.model import rk4_step
 
@@ -43,6 +50,8 @@ class DynamicsNode(GraphNode):
         # odom -> lq_controller, formation_planner, target_sim; cmd <- lq_controller
         self.expect(self.pub_odom, 3)
         self.expect(self.sub_cmd, 1)
+        self.cmd_topic = f'{self.get_namespace().rstrip("/")}/cmd'
+        self._late = self.republish_to_late(self.pub_odom)
         if not self.realtime:
             self.sub_clock = self.create_subscription(Clock, '/clock', self.on_clock,
                                                       LOCKSTEP_QOS, raw=True)
@@ -57,14 +66,19 @@ class DynamicsNode(GraphNode):
             self._advance()
 
     def on_cmd(self, msg: bytes) -> None:
-        k = raw_step(msg, self.dt_ns)
-        tau = raw_cmd(msg)
+        k_min = max(self.k_cmd, 0) if self.realtime else max(self.k_next - 1, 0)
+        k, tau = self.screen(self.cmd_topic, msg, raw_cmd, k_min, frame='')
+        if k is None:
+            return
         if self.realtime:
-            if k > self.k_cmd:
+            if k > self.k_cmd and tau is not REJECTED:
                 self.k_cmd = k
                 self.tau_held = tau
             return
-        self.cmds[k] = tau
+        if tau is REJECTED:
+            self.cmds.setdefault(k, REJECTED)       # never replaces a good command
+        else:
+            self.cmds[k] = tau
         self._advance()
 
     def _advance(self) -> None:
@@ -74,11 +88,18 @@ class DynamicsNode(GraphNode):
                 tau = self.cmds.pop(k - 1, None)
                 if tau is None:
                     return
+                if tau is REJECTED:
+                    tau = self.tau_held
+                    self.n_held += 1
+                else:
+                    self.tau_held = tau
                 self.x = rk4_step(self.x, tau, self.dt, self.params, self.substeps)
             self._publish(k)
 
     def _publish(self, k: int) -> None:
-        self.pub_odom.publish(self._odom.encode_state(k * self.dt_ns, self.x))
+        msg = self._odom.encode_state(k * self.dt_ns, self.x)
+        self.pub_odom.publish(msg)
+        self.published(self._late, msg)
         self.k_next = k + 1
         self.step_done(k)
 

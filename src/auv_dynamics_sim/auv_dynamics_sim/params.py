@@ -22,7 +22,8 @@ the namespace ``/auvN``.
 
 ``/sim_clock`` (:data:`CLOCK_SPECS`)::
 
-    dt, n_steps, n_vehicles, mode, rtf, start_timeout, barrier_timeout, extra_ready,
+    dt, n_steps, n_vehicles, mode, rtf, start_timeout, barrier_timeout, vehicle_timeout,
+    extra_ready,
     progress_period, linger
 """
 
@@ -75,6 +76,10 @@ CLOCK_SPECS = [
               's', min=0.1),
     ParamSpec('barrier_timeout', 10.0, 'wall time a lockstep step may wait for a /auvN/cmd '
               'before the run is stopped with an error', 's', min=0.1),
+    ParamSpec('vehicle_timeout', 3.0, 'lockstep: wall time the barrier waits for one '
+              'vehicle before declaring it down (it leaves the live set on /sim/alive; '
+              'its messages rejoin it); 0 = never (a missing vehicle stops the run after '
+              'barrier_timeout)', 's', min=0.0),
     ParamSpec('extra_ready', [], 'further node names (fqn) that must report on /sim/ready '
               "before t_0 (e.g. '/recorder')", type='string_array'),
     ParamSpec('progress_period', 2.0, 'wall time between progress lines on stdout', 's',

@@ -14,6 +14,23 @@ exits 0.  So the launcher knows the run is over when this process ends.  When a 
 is missing for ``barrier_timeout`` wall seconds, status ``failed: ...`` naming the missing
 topic and stamp, exit 1.
 
+Lost vehicles (lockstep, ``vehicle_timeout`` > 0): the clock is the authority on who is
+in the barrier.  When step k has waited ``vehicle_timeout`` wall seconds and some vehicles
+did answer, it declares DOWN from step k: the vehicles whose ``/auvN/odom`` stamped t_k
+is missing (dead dynamics: it also blocks target_sim, hence every planner), or, if every
+odometry is there, the vehicles whose ``/auvN/cmd`` stamped t_k is missing.  It publishes
+the live-set history on the transient-local ``/sim/alive`` (std_msgs/String, JSON
+``{"step": k, "alive": [...], "events": [[vehicle, from_step, alive], ...]}``) BEFORE
+``/clock`` moves on, and completes step k with the vehicles left.  ``alive_at(j, k)``
+(every node follows the topic) says whether j's step-k outputs are part of the run:
+target_sim waits for ``/auvJ/odom`` @ t_k and planners for ``/acomms/auvJ/state`` @ t_k
+(at their step k+1) only then, and ignore them otherwise.  A command from a down vehicle
+(restarted) stamped before the current step k holds the barrier while the vehicle
+catches up on the steps it missed (each of its commands resets the wait; it is dropped
+after ``vehicle_timeout`` without progress); its command stamped t_k puts it back from
+step k (event ``[j, k, true]``).
+``barrier_timeout`` still ends the run when a step waits that long (nobody answers).
+
 Realtime: ``t`` advances by ``dt`` every ``dt / rtf`` wall seconds regardless of the
 commands; late commands are counted on ``/diagnostics``.
 
@@ -31,10 +48,15 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 
 from auv_dynamics_sim import params as P
-from auv_dynamics_sim.base_node import (LATCHED_QOS, LOCKSTEP_PUB_QOS, LOCKSTEP_QOS,
+import json
+
+from nav_msgs.msg import Odometry
+
+from auv_dynamics_sim.base_node import (ALIVE_TOPIC, LATCHED_QOS, LOCKSTEP_PUB_QOS,
+                                        LOCKSTEP_QOS,
                                         READY_READER_QOS, READY_TOPIC, STATUS_TOPIC,
                                         GraphNode, main_for)
-from auv_dynamics_sim.conversions import encode_clock, raw_step
+from auv_dynamics_sim.conversions import encode_clock, raw_cmd, raw_step
 
 PER_VEHICLE = ('dynamics_sim', 'lq_controller', 'formation_planner')
 
@@ -71,8 +93,19 @@ class SimClockNode(GraphNode):
         self.pub_status = self.create_publisher(String, STATUS_TOPIC, LATCHED_QOS)
         self.sub_ready = self.create_subscription(String, READY_TOPIC, self.on_ready_msg,
                                                   READY_READER_QOS)
+        self.alive = set(range(self.n_veh))
+        self.rejoin: dict[int, float] = {}  # down vehicle catching up -> wall time of its cmd
+        self.events: list = []          # [vehicle, from step, alive]
+        self.odom_k = [-1] * self.n_veh     # latest odometry step seen per vehicle
+        self.pub_alive = self.create_publisher(String, ALIVE_TOPIC, LATCHED_QOS)
+        self.subs_odom = []
         self.subs_cmd = []
         for i in range(self.n_veh):
+            if not self.realtime:
+                self.subs_odom.append(self.create_subscription(
+                    Odometry, f'/auv{i}/odom', lambda m, i=i: self.on_odom(i, m),
+                    LOCKSTEP_QOS, raw=True))
+                self.expect(self.subs_odom[-1], 1)
             sub = self.create_subscription(
                 JointState, f'/auv{i}/cmd', lambda m, i=i: self.on_cmd(i, m), LOCKSTEP_QOS,
                 raw=True)
@@ -133,31 +166,108 @@ class SimClockNode(GraphNode):
         self.pub_clock.publish(encode_clock(k * self.dt_ns))
 
     # ---- lockstep barrier ----------------------------------------------------------------
+    def on_odom(self, i: int, msg: bytes) -> None:
+        try:
+            k = raw_step(msg, self.dt_ns)
+        except Exception:               # noqa: BLE001
+            return
+        if k > self.odom_k[i] and k <= self.k + 1:
+            self.odom_k[i] = k
+
     def on_cmd(self, i: int, msg: bytes) -> None:
-        k = raw_step(msg, self.dt_ns)
+        topic = f'/auv{i}/cmd'
+        # a rejected command (NaN, malformed ...) still says the vehicle answered step k:
+        # its dynamics holds the last good command
         if self.realtime:
-            if k < self.k - 1:
+            k_min = max(self.k - 1, 0)
+        elif i in self.alive:
+            k_min = max(self.k, 0)
+        else:                           # down: its catching-up commands are not 'past'
+            k_min = self.down_from(i)
+        k, _value = self.screen(topic, msg, raw_cmd, k_min)
+        if k is None:
+            if self.realtime:
                 self.late_cmds += 1
             return
+        if self.realtime:
+            return
+        if i not in self.alive:
+            if not self.running or k < self.down_from(i):
+                return
+            if k < self.k:              # restarted, catching up: the others wait for it
+                if i not in self.rejoin:
+                    print(f'[sim_clock] auv{i} is back at step {k}: waiting for it to '
+                          f'catch up with step {self.k}', flush=True)
+                self.rejoin[i] = time.monotonic()
+                self.t_step = time.monotonic()
+                return
+            self.rejoin.pop(i, None)
+            self._set_alive(i, True, self.k)            # caught up: in again from step k
         got = self.pending.get(k)
         if got is None:
             got = self.pending[k] = set()
         got.add(i)
-        if k == self.k and len(got) == self.n_veh and self.running:
-            del self.pending[k]
+        self._try_complete()
+
+    def _try_complete(self) -> None:
+        k = self.k
+        got = self.pending.get(k, set())
+        if self.running and self.alive <= got and not self.rejoin:
+            self.pending.pop(k, None)
+            for old in [kk for kk in self.pending if kk < k]:
+                del self.pending[old]
             self.step_done(k)
             if k + 1 >= self.n_steps:
                 self._done()
             else:
                 self._publish(k + 1)
 
+    def down_from(self, i: int) -> int:
+        for j, k, a in reversed(self.events):
+            if j == i and not a:
+                return k
+        return 0
+
+    def _set_alive(self, i: int, alive: bool, k: int) -> None:
+        if alive:
+            self.alive.add(i)
+        else:
+            self.alive.discard(i)
+        self.events.append([i, k, alive])
+        self.pub_alive.publish(String(data=json.dumps(
+            {'step': k, 'alive': sorted(self.alive), 'events': self.events})))
+        what = 'rejoins' if alive else 'is DOWN'
+        self.get_logger().warning(f'vehicle auv{i} {what} from step {k} (t = '
+                                  f'{k * self.dt:.3f} s); live set {sorted(self.alive)}')
+        print(f'[sim_clock] auv{i} {what} from step {k}', flush=True)
+
     def _check_barrier(self) -> None:
         if not self.running or self.realtime:
             return
         waited = time.monotonic() - self.t_step
+        vt = self.config['vehicle_timeout']
+        for i, t in list(self.rejoin.items()):
+            if time.monotonic() - t > vt:
+                del self.rejoin[i]
+                print(f'[sim_clock] auv{i} stopped catching up: stays down', flush=True)
+                self.t_step = time.monotonic()
+                self._try_complete()
+        if vt > 0 and waited > vt and waited <= self.config['barrier_timeout']:
+            k = self.k
+            got = self.pending.get(k, set())
+            no_odom = [i for i in sorted(self.alive) if self.odom_k[i] < k]
+            no_cmd = [i for i in sorted(self.alive) if i not in got]
+            down = no_odom if no_odom else no_cmd
+            # somebody must still answer: a graph where no vehicle does is a failed run
+            if down and len(down) < len(self.alive):
+                for i in down:
+                    self._set_alive(i, False, k)
+                self.t_step = time.monotonic()
+                self._try_complete()
+                return
         if waited > self.config['barrier_timeout']:
             got = self.pending.get(self.k, set())
-            missing = [f'/auv{i}/cmd' for i in range(self.n_veh) if i not in got]
+            missing = [f'/auv{i}/cmd' for i in sorted(self.alive) if i not in got]
             self._fail(f'barrier timeout: step {self.k} (t = {self.k * self.dt:.3f} s) '
                        f'waited {waited:.1f} s for {", ".join(missing)} stamped '
                        f'{self.k * self.dt:.3f} s')
@@ -209,7 +319,8 @@ class SimClockNode(GraphNode):
 
     def diag_values(self) -> list[tuple[str, str]]:
         return [('late_cmds', str(self.late_cmds)),
-                ('pending_steps', str(len(self.pending)))]
+                ('pending_steps', str(len(self.pending))),
+                ('alive', ' '.join(str(i) for i in sorted(self.alive)))]
 
 
 def main(args=None) -> int:

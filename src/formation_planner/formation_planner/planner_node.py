@@ -12,6 +12,16 @@ hears goes through its receiver's ``AcousticChannel.receive`` (parameters ``acom
 disabled = perfect links = exactly the step k-1 packets), as in the runner.  Planner events
 (mode switch, lead change ...) are logged.  Realtime: on each ``/clock`` tick with the
 latest inputs (contacts used once; peers' latest packets).
+
+Lost vehicles (lockstep): the node follows the clock's live set (``/sim/alive``, see
+sim_clock_node): at step k it waits for ``/acomms/auvJ/state`` @ t_{k-1} only while J was
+alive at step k-1 and ignores J's packets stamped in its down interval, so the core simply
+hears nothing from J and marks it stale, then lost, and re-forms.  Bad input (NaN/Inf/huge
+fields, wrong frame, bad mode code, non-PSD packet covariance, stamped before the step
+being computed) is rejected and counted on /diagnostics; in lockstep a rejected odometry
+holds the last good one, rejected contacts count as no detection, a rejected packet as
+not received.  A core exception holds the last reference (``core_errors``).  A new
+subscriber of ``reference`` (a restarted controller) gets the last reference again.
 """
 
 from __future__ import annotations
@@ -20,9 +30,12 @@ from geometry_msgs.msg import PoseArray
 from nav_msgs.msg import Odometry
 from std_msgs.msg import String
 
+import numpy as np
+
 from auv_dynamics_sim.base_node import (LATCHED_QOS, LOCKSTEP_PUB_QOS, LOCKSTEP_QOS,
-                                        GraphNode, main_for)
-from auv_dynamics_sim.conversions import OdomCodec, raw_odom_state, raw_step
+                                        REJECTED, GraphNode, RejectInput, main_for)
+from auv_dynamics_sim.conversions import (OdomCodec, odom_fields, raw_odom_state,
+                                          raw_pose_array_xy, raw_step)
 from formation_planner import params as P
 from formation_planner.acomms import AcousticChannel, total_counters
 from formation_planner.conversions import PacketCodec, raw_contacts, raw_packet_to_peer
@@ -73,46 +86,104 @@ class PlannerNode(GraphNode):
         self._subs = []
         for j in self.peers_idx:
             sub = self.create_subscription(Odometry, f'/acomms/auv{j}/state',
-                                           lambda m, j=j: self.on_peer(self.packets[j], m),
+                                           lambda m, j=j: self.on_peer(self.packets[j], m, j),
                                            LOCKSTEP_QOS, raw=True)
             self._subs.append(sub)
             self.expect(sub, 1)
+        ns = self.get_namespace().rstrip('/')
+        self.t_odom, self.t_contacts = f'{ns}/odom', f'{ns}/sonar/contacts'
+        self.frame_contacts = f'auv{i}/base_link'
+        self.x_good = None
+        self.last_out = None
+        self._late = self.republish_to_late(self.pub_ref)
+        if not self.realtime:
+            self.follow_alive()
         self.announce_when_ready()
+
+    def on_alive(self) -> None:
+        if not self.realtime:
+            self._advance()
+
+    @staticmethod
+    def _decode_packet(j: int):
+        def decode(buf: bytes):
+            peer = raw_packet_to_peer(j, 0.0, buf)      # raises on a bad mode code
+            est = peer.target
+            if est is not None and est.cov is not None:
+                c = np.asarray(est.cov, dtype=float)
+                if not np.all(np.isfinite(c)):
+                    raise RejectInput('nan')
+                if (np.abs(c - c.T).max() > 1e-6 * max(1.0, np.abs(c).max())
+                        or np.linalg.eigvalsh(0.5 * (c + c.T)).min() < -1e-9 * max(
+                            1.0, np.abs(c).max())):
+                    raise RejectInput('bad_cov')
+            return buf
+        return decode
+
+    def _store(self, buf: dict, k: int, value) -> None:
+        if value is REJECTED:
+            buf.setdefault(k, REJECTED)     # never replaces a good message
+        else:
+            buf[k] = value
 
     # ---- inputs --------------------------------------------------------------------------
     def on_odom(self, msg: bytes) -> None:
-        k = raw_step(msg, self.dt_ns)
-        if self.realtime:
-            if k > self.latest['odom'][0]:
-                self.latest['odom'] = (k, raw_odom_state(msg))
+        lk = self.latest['odom'][0]
+        k, x = self.screen(self.t_odom, msg, raw_odom_state,
+                           max(lk, 0) if self.realtime else self.k_next, frame='map',
+                           numbers=odom_fields)
+        if k is None:
             return
-        self.odoms[k] = raw_odom_state(msg)
+        if self.realtime:
+            if k > lk and x is not REJECTED:
+                self.latest['odom'] = (k, x)
+            return
+        self._store(self.odoms, k, x)
         if k == self.k_next:
             self._advance()
 
     def on_contacts(self, msg: bytes) -> None:
-        k = raw_step(msg, self.dt_ns)
+        lk = self.latest['contacts'][0]
+        k, v = self.screen(self.t_contacts, msg, raw_pose_array_xy,
+                           max(lk, 0) if self.realtime else self.k_next,
+                           frame=self.frame_contacts)
+        if k is None:
+            return
         if self.realtime:
-            if k > self.latest['contacts'][0]:
+            if k > lk and v is not REJECTED:
                 self.latest['contacts'] = (k, msg)
             return
-        self.contacts[k] = msg
+        self._store(self.contacts, k, msg if v is not REJECTED else REJECTED)
         if k == self.k_next:
             self._advance()
 
-    def on_peer(self, buf: dict, msg: bytes) -> None:
-        k = raw_step(msg, self.dt_ns)
-        buf[k] = msg
-        if not self.realtime and k + 1 == self.k_next:
+    def on_peer(self, buf: dict, msg: bytes, j: int = -1) -> None:
+        topic = f'/acomms/auv{j}/state'
+        if self.realtime:
+            k_min = max(max(buf) if buf else 0, self.tick_k - 50, 0)
+        else:
+            k_min = max(self.k_next - 1, 0)
+        k, v = self.screen(topic, msg, self._decode_packet(j), k_min, frame='map',
+                           numbers=odom_fields)
+        if k is None:
+            return
+        if self.realtime:
+            if v is not REJECTED:
+                buf[k] = msg
+            return
+        self._store(buf, k, v)
+        if k + 1 == self.k_next:
             self._advance()
 
     def _complete(self, k: int) -> bool:
         if k not in self.odoms or k not in self.contacts:
             return False
+        if self.odoms[k] is REJECTED and self.x_good is None:
+            return False                # nothing good to hold yet: wait for the real one
         if k == 0:
             return True
         for j in self.peers_idx:
-            if (k - 1) not in self.packets[j]:
+            if (k - 1) not in self.packets[j] and self.alive_at(j, k - 1):
                 return False
         return True
 
@@ -123,20 +194,43 @@ class PlannerNode(GraphNode):
             if k > 0:
                 t_prev = (k - 1) * self.dt
                 for j in self.peers_idx:
-                    peers[j] = raw_packet_to_peer(j, t_prev, self.packets[j].pop(k - 1))
+                    buf = self.packets[j].pop(k - 1, None)
+                    if buf is None or buf is REJECTED or not self.alive_at(j, k - 1):
+                        continue        # down (ignored) or rejected: not received
+                    peers[j] = raw_packet_to_peer(j, t_prev, buf)
             t = k * self.dt
-            self._compute(k, self.odoms.pop(k),
-                          raw_contacts(self.contacts.pop(k), t), peers)
+            x = self.odoms.pop(k)
+            if x is REJECTED:
+                x = self.x_good
+                self.n_held += 1
+            self.x_good = x
+            cmsg = self.contacts.pop(k)
+            contacts = [] if cmsg is REJECTED else raw_contacts(cmsg, t)
+            self._compute(k, x, contacts, peers)
 
     def _compute(self, k: int, x, contacts, raw) -> None:
         t = k * self.dt
-        peers = self.channel.receive(k, t, (x[3], x[4]), raw)
-        out = self.planner.step(t, x, contacts, peers)
+        try:
+            peers = self.channel.receive(k, t, (x[3], x[4]), raw)
+            out = self.planner.step(t, x, contacts, peers)
+        except Exception as exc:        # noqa: BLE001 - never die on a bad input
+            self.core_errors += 1
+            if self.core_errors == 1:
+                self.get_logger().error(f'step {k}: planner failed ({exc}); holding the '
+                                        f'last reference')
+            out = self.last_out
+            if out is None:
+                self.k_next = k + 1
+                self.step_done(k)
+                return
+        self.last_out = out
         ns = k * self.dt_ns
         b = out.broadcast
         self.pub_state.publish(self._packet.encode_packet(ns, b.state, b.mode, b.target))
         self.pub_target.publish(self._packet.encode_target(ns, b.target))
-        self.pub_ref.publish(self._ref.encode_state(ns, out.x_ref))
+        ref = self._ref.encode_state(ns, out.x_ref)
+        self.pub_ref.publish(ref)
+        self.published(self._late, ref)
         if out.mode != self.mode:
             self.mode = out.mode
             self.pub_mode.publish(String(data=out.mode))

@@ -6,6 +6,12 @@ stepped by ``dt`` once per step); publishes ``/target/odom`` and, for every vehi
 ``/auvN/sonar/contacts`` from ``SonarModel.measure(k, t_k, N, X, Y, psi, xt, yt)`` --
 an EMPTY PoseArray when nothing is detected, so the planner knows the ping happened.
 Realtime: on each ``/clock`` tick with the latest pose of each vehicle.
+
+Lost vehicles (lockstep): follows the clock's live set (``/sim/alive``): step k waits for
+``/auvJ/odom`` @ t_k only while J is alive at step k.  A down vehicle that comes back
+(catching up on old steps) gets its contacts of those steps from the stored target states.
+Bad input (NaN/Inf/huge, wrong frame, past stamps) is rejected and counted on
+/diagnostics; in lockstep a rejected pose holds that vehicle's last good pose.
 """
 
 from __future__ import annotations
@@ -13,8 +19,9 @@ from __future__ import annotations
 from geometry_msgs.msg import PoseArray
 from nav_msgs.msg import Odometry
 
-from auv_dynamics_sim.base_node import LOCKSTEP_PUB_QOS, LOCKSTEP_QOS, GraphNode, main_for
-from auv_dynamics_sim.conversions import OdomCodec, PoseArrayCodec, raw_step
+from auv_dynamics_sim.base_node import (LOCKSTEP_PUB_QOS, LOCKSTEP_QOS, REJECTED, GraphNode,
+                                        main_for)
+from auv_dynamics_sim.conversions import OdomCodec, PoseArrayCodec, odom_fields
 from formation_planner.conversions import contacts_poses
 from target_sim import params as P
 from target_sim.conversions import encode_target_odom, raw_odom_pose
@@ -49,22 +56,72 @@ class TargetNode(GraphNode):
             self.subs.append(sub)
             self.expect(pub, 1)         # formation_planner i
             self.expect(sub, 1)         # dynamics_sim i
+        self.good: dict[int, tuple] = {}        # last good pose per vehicle (lockstep)
+        self.history: dict[int, tuple] = {}     # step -> target (x, y) (late vehicles)
+        self.served: dict[int, int] = {}        # vehicle -> last step it got contacts
+        if not self.realtime:
+            self.follow_alive()
         self.announce_when_ready()
 
+    def on_alive(self) -> None:
+        self._advance()
+
     def on_odom(self, i: int, msg: bytes) -> None:
-        k = raw_step(msg, self.dt_ns)
-        pose = raw_odom_pose(msg)
+        topic = f'/auv{i}/odom'
         if self.realtime:
-            if k > self.latest.get(i, (-1,))[0]:
+            lk = self.latest.get(i, (-1,))[0]
+            k, pose = self.screen(topic, msg, raw_odom_pose, max(lk, 0), frame='map',
+                                  numbers=odom_fields)
+            if k is not None and k > lk and pose is not REJECTED:
                 self.latest[i] = (k, pose)
+            return
+        k_min = min(self.k_next, self.served.get(i, -1) + 1)
+        k, pose = self.screen(topic, msg, raw_odom_pose, k_min, frame='map',
+                              numbers=odom_fields)
+        if k is None:
+            return
+        if k < self.k_next:             # a down vehicle catching up on old steps
+            if pose is not REJECTED and k in self.history and not self.alive_at(i, k):
+                self._late_contacts(i, k, pose)
             return
         got = self.poses.get(k)
         if got is None:
             got = self.poses[k] = {}
-        got[i] = pose
-        while len(self.poses.get(self.k_next, ())) == self.n_veh:
+        if pose is REJECTED:
+            got.setdefault(i, REJECTED)
+        else:
+            got[i] = pose
+        self._advance()
+
+    def _ready_step(self, k: int) -> bool:
+        got = self.poses.get(k, {})
+        for i in range(self.n_veh):
+            if i in got:
+                if got[i] is REJECTED and i not in self.good:
+                    return False
+            elif self.alive_at(i, k):
+                return False
+        return True
+
+    def _advance(self) -> None:
+        while self._ready_step(self.k_next):
             k = self.k_next
-            self._compute(k, self.poses.pop(k))
+            poses = {}
+            for i, pose in self.poses.pop(k, {}).items():
+                if pose is REJECTED:
+                    pose = self.good[i]
+                    self.n_held += 1
+                self.good[i] = pose
+                poses[i] = pose
+            self._compute(k, poses)
+
+    def _late_contacts(self, i: int, k: int, pose) -> None:
+        xt, yt = self.history[k]
+        X, Y, psi = pose
+        contacts = self.sonar.measure(k, k * self.dt, i, X, Y, psi, xt, yt)
+        self.pub_contacts[i].publish(self._contacts[i].encode(k * self.dt_ns,
+                                                              contacts_poses(contacts)))
+        self.served[i] = k
 
     def _compute(self, k: int, poses: dict) -> None:
         while self.k_model < k:
@@ -75,7 +132,11 @@ class TargetNode(GraphNode):
         t = k * self.dt
         self.pub_odom.publish(encode_target_odom(self._odom, ns, xt, yt, psit, vt,
                                                  self.model.r))
+        if not self.realtime:
+            self.history[k] = (xt, yt)
+            self.history.pop(k - 20000, None)
         for i, (X, Y, psi) in poses.items():
+            self.served[i] = k
             contacts = self.sonar.measure(k, t, i, X, Y, psi, xt, yt)
             self.pub_contacts[i].publish(self._contacts[i].encode(ns, contacts_poses(contacts)))
         self.k_next = k + 1
@@ -84,7 +145,7 @@ class TargetNode(GraphNode):
     def missing_inputs(self) -> list[str]:
         got = self.poses.get(self.k_next, {})
         return [f'/auv{i}/odom @ {self.t_of(self.k_next):.3f} s'
-                for i in range(self.n_veh) if i not in got]
+                for i in range(self.n_veh) if i not in got and self.alive_at(i, self.k_next)]
 
     def on_tick(self, k: int) -> None:
         poses = {}
