@@ -73,8 +73,7 @@ def test_probe_detects_ros():
     proc = subprocess.run([sys.executable, '-c', _PROBE, 'rclpy'], capture_output=True,
                           text=True, timeout=120, env=dict(os.environ))
     result = json.loads(proc.stdout.strip().splitlines()[-1])
-    if result['rclpy']['error'] is not None:
-        pytest.skip('rclpy is not importable in this environment')
+    assert result['rclpy']['error'] is None, 'rclpy must import (requirements.txt)'
     assert 'rclpy' in result['rclpy']['ros']
 
 

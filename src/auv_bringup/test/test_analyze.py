@@ -282,8 +282,7 @@ def test_error_paths_one_line_exit_2(tmp_path, run_folder):
 def test_installed_executable(run_folder, tmp_path):
     exe = Path(os.environ.get('AUV_WS', Path(__file__).parents[3])) / \
         'install/auv_bringup/lib/auv_bringup/analyze'
-    if not exe.exists():
-        pytest.skip(f'{exe} not installed (make build)')
+    assert exe.exists(), f'{exe} not installed (make build installs it)'
     p = subprocess.run([str(exe), str(tmp_path / 'nope')], capture_output=True, text=True,
                        timeout=120)
     assert p.returncode == 2 and len(p.stderr.strip().splitlines()) == 1, p.stderr
