@@ -151,6 +151,13 @@ def test_diagnostics_published(run1):
           if s.name == '/auv0/formation_planner'][-1]
     values = {kv.key: kv.value for kv in st.values}
     assert values['stale_inputs'] == '0' and 'lockstep' in st.message
+    # per-link acoustic counters: what auv0 heard of auv1 and auv2 (perfect links)
+    for j in (1, 2):
+        sent = int(values[f'link {j}->0 sent'])
+        assert sent > 100
+        assert int(values[f'link {j}->0 delivered']) == sent
+        assert values[f'link {j}->0 dropped'] == '0'
+        assert float(values[f'link {j}->0 mean_age_s']) == pytest.approx(0.1, abs=1e-9)
 
 
 def test_graph_matches_runner(run1):

@@ -280,12 +280,20 @@ class PlannerNode(GraphNode):
         self._compute(k, x, contacts, peers)
 
     def diag_values(self) -> list[tuple[str, str]]:
-        tot = total_counters(self.channel.counters())
-        return [('mode', str(self.mode)), ('buffered_odom', str(len(self.odoms))),
-                ('acomms_offered', str(tot.get('offered', 0))),
-                ('acomms_delivered', str(tot.get('delivered', 0))),
-                ('acomms_dropped', str(tot.get('dropped_total', 0))),
-                ('buffered_peer_msgs', str(sum(len(b) for b in self.packets.values())))]
+        links = self.channel.counters()
+        tot = total_counters(links)
+        values = [('mode', str(self.mode)), ('buffered_odom', str(len(self.odoms))),
+                  ('acomms_offered', str(tot.get('offered', 0))),
+                  ('acomms_delivered', str(tot.get('delivered', 0))),
+                  ('acomms_dropped', str(tot.get('dropped_total', 0))),
+                  ('buffered_peer_msgs', str(sum(len(b) for b in self.packets.values())))]
+        for name, c in links.items():           # per link 'j->i': what i heard of j
+            age = c.get('mean_age_s')
+            values += [(f'link {name} sent', str(c['sent'])),
+                       (f'link {name} delivered', str(c['delivered'])),
+                       (f'link {name} dropped', str(c['dropped_total'])),
+                       (f'link {name} mean_age_s', 'nan' if age is None else f'{age:.3f}')]
+        return values
 
 
 def main(args=None) -> int:
