@@ -21,7 +21,9 @@ spawned, and nothing is ever killed by name.  stdout and stderr go to ``<log_dir
 ``.err`` (files, not pipes: a chatty node can never block on a full pipe).
 """
 
+import array
 import contextlib
+import dataclasses
 import itertools
 import os
 import re
@@ -29,6 +31,7 @@ import signal
 import subprocess
 import sys
 import time
+import types
 from pathlib import Path
 
 import pytest
@@ -216,3 +219,25 @@ def ros_context(domain_id: int):
         yield ctx
     finally:
         rclpy.try_shutdown(context=ctx)
+
+
+def to_plain(obj):
+    """rclpy / mcap_ros2 / rosbags message -> nested dicts and lists, for comparison.
+
+    Used by the bag and recorder tests to compare messages field by field.
+    """
+    if hasattr(type(obj), 'get_fields_and_field_types'):
+        return {k: to_plain(getattr(obj, k)) for k in obj.get_fields_and_field_types()}
+    if dataclasses.is_dataclass(obj) and not isinstance(obj, type):
+        return {f.name: to_plain(getattr(obj, f.name)) for f in dataclasses.fields(obj)
+                if not f.name.startswith('__') and not f.name.isupper()}   # rosbags: constants
+    if isinstance(obj, types.SimpleNamespace):
+        names = getattr(obj, '__slots__', None) or [k for k in vars(obj) if not k.startswith('_')]
+        return {k: to_plain(getattr(obj, k)) for k in names}
+    if isinstance(obj, (bytes, bytearray)):
+        return obj[0] if len(obj) == 1 else list(obj)
+    if isinstance(obj, (list, tuple, array.array)) or type(obj).__name__ == 'ndarray':
+        return [to_plain(x) for x in obj]
+    if hasattr(obj, 'item') and not isinstance(obj, (str, int, float)):
+        return obj.item()
+    return obj

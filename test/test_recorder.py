@@ -7,8 +7,6 @@ from the schema stored in the file), with ``rosbags`` (reading the folder as ros
 our BagReader, and compared field by field with what was published.
 """
 
-import array
-import dataclasses
 import os
 import signal
 import sys
@@ -22,31 +20,13 @@ import yaml
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))     # importlib mode: test helpers
 from proc_utils import (process_manager, ros_context, ros_env, stop_process,  # noqa: E402,F401
+                        to_plain,
                         unique_domain_id, wait_for_output, wait_until, ws_executable)
 
 pytestmark = pytest.mark.graph
 
 N = 200                      # messages per stream in the round trip
 RELIABLE = dict(depth=50)
-
-
-def to_plain(obj):
-    """rclpy / mcap_ros2 / rosbags message -> nested dicts and lists, for comparison."""
-    if hasattr(type(obj), 'get_fields_and_field_types'):
-        return {k: to_plain(getattr(obj, k)) for k in obj.get_fields_and_field_types()}
-    if dataclasses.is_dataclass(obj) and not isinstance(obj, type):
-        return {f.name: to_plain(getattr(obj, f.name)) for f in dataclasses.fields(obj)
-                if not f.name.startswith('__') and not f.name.isupper()}   # rosbags: constants
-    if isinstance(obj, types.SimpleNamespace):
-        names = getattr(obj, '__slots__', None) or [k for k in vars(obj) if not k.startswith('_')]
-        return {k: to_plain(getattr(obj, k)) for k in names}
-    if isinstance(obj, (bytes, bytearray)):
-        return obj[0] if len(obj) == 1 else list(obj)
-    if isinstance(obj, (list, tuple, array.array)) or type(obj).__name__ == 'ndarray':
-        return [to_plain(x) for x in obj]
-    if hasattr(obj, 'item') and not isinstance(obj, (str, int, float)):
-        return obj.item()
-    return obj
 
 
 class Graph(types.SimpleNamespace):

@@ -5,11 +5,10 @@ our BagReader, with ``mcap_ros2`` (decoding from the schema stored in the file) 
 ``rosbags`` (reading the folder as rosbag2 does), and compared field by field.
 """
 
-import array
-import dataclasses
 import shutil
 import struct
-import types
+import sys
+from pathlib import Path
 
 import pytest
 import yaml
@@ -26,6 +25,9 @@ from std_msgs.msg import String
 from auv_bringup import bag
 from auv_bringup.bag import BagError, BagReader, BagWriter
 
+sys.path.insert(0, str(Path(__file__).resolve().parents[3] / 'test'))   # test helpers
+from proc_utils import to_plain  # noqa: E402
+
 T0 = 1_700_000_000_000_000_000          # log times, ns
 LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                      durability=DurabilityPolicy.TRANSIENT_LOCAL)
@@ -39,28 +41,6 @@ TOPIC_KEYS = {'name', 'type', 'serialization_format', 'offered_qos_profiles',
               'type_description_hash'}
 QOS_KEYS = {'history', 'depth', 'reliability', 'durability', 'deadline', 'lifespan',
             'liveliness', 'liveliness_lease_duration', 'avoid_ros_namespace_conventions'}
-
-
-def to_plain(obj):
-    """rclpy / mcap_ros2 / rosbags message -> nested dicts and lists, for comparison.
-
-    Shared with the node tests (they import it from here).
-    """
-    if hasattr(type(obj), 'get_fields_and_field_types'):
-        return {k: to_plain(getattr(obj, k)) for k in obj.get_fields_and_field_types()}
-    if dataclasses.is_dataclass(obj) and not isinstance(obj, type):
-        return {f.name: to_plain(getattr(obj, f.name)) for f in dataclasses.fields(obj)
-                if not f.name.startswith('__') and not f.name.isupper()}   # rosbags: constants
-    if isinstance(obj, types.SimpleNamespace):
-        names = getattr(obj, '__slots__', None) or [k for k in vars(obj) if not k.startswith('_')]
-        return {k: to_plain(getattr(obj, k)) for k in names}
-    if isinstance(obj, (bytes, bytearray)):
-        return obj[0] if len(obj) == 1 else list(obj)
-    if isinstance(obj, (list, tuple, array.array)) or type(obj).__name__ == 'ndarray':
-        return [to_plain(x) for x in obj]
-    if hasattr(obj, 'item') and not isinstance(obj, (str, int, float)):
-        return obj.item()          # numpy scalar
-    return obj
 
 
 def odom(k):
