@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from numbers import Real
 import os
 from pathlib import Path
 
@@ -28,6 +29,24 @@ def wrap_scalar(angle: float) -> float:
     if w <= -math.pi:
         w += 2.0 * math.pi
     return w
+
+
+def check_number(owner: str, name: str, v, lo: float | None = None, strict: bool = False,
+                 allow_inf: bool = False) -> None:
+    """Raise ``ValueError('<owner>.<name>: expected a finite number >= lo, found v')``.
+
+    ``v`` must be a real number (not a bool), not NaN, finite unless ``allow_inf``, and
+    ``>= lo`` (``> lo`` when ``strict``) when ``lo`` is given. Shared by the core configs'
+    ``validate_*`` functions so their messages read the same.
+    """
+    ok = isinstance(v, Real) and not isinstance(v, bool) and not math.isnan(v)
+    ok = ok and (allow_inf or math.isfinite(v))
+    if ok and lo is not None:
+        ok = v > lo if strict else v >= lo
+    if not ok:
+        bound = '' if lo is None else (f' > {lo}' if strict else f' >= {lo}')
+        kind = 'a number' if allow_inf else 'a finite number'
+        raise ValueError(f'{owner}.{name}: expected {kind}{bound}, found {v!r}')
 
 
 def find_config(name: str) -> Path:

@@ -63,11 +63,11 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 import math
-from numbers import Integral, Real
+from numbers import Integral
 
 import numpy as np
 
-from auv_dynamics_sim.util import wrap_scalar
+from auv_dynamics_sim.util import check_number, wrap_scalar
 from formation_planner.estimator import (
     Contact, EstimatorConfig, TargetEstimate, TargetEstimator, polar_measurement_cov,
     validate_estimator)
@@ -216,14 +216,7 @@ class PlannerConfig:
 
 def _finite(name: str, v, lo: float | None = None, strict: bool = False,
             allow_inf: bool = False) -> None:
-    ok = isinstance(v, Real) and not isinstance(v, bool) and not math.isnan(v)
-    ok = ok and (allow_inf or math.isfinite(v))
-    if ok and lo is not None:
-        ok = v > lo if strict else v >= lo
-    if not ok:
-        bound = '' if lo is None else (f' > {lo}' if strict else f' >= {lo}')
-        kind = 'a number' if allow_inf else 'a finite number'
-        raise ValueError(f'planner.{name}: expected {kind}{bound}, found {v!r}')
+    check_number('planner', name, v, lo, strict, allow_inf)
 
 
 def validate_planner(cfg: PlannerConfig) -> PlannerConfig:

@@ -30,7 +30,7 @@ from dataclasses import dataclass
 import math
 from numbers import Real
 
-from auv_dynamics_sim.util import wrap_scalar
+from auv_dynamics_sim.util import check_number, wrap_scalar
 
 __all__ = ['TargetConfig', 'validate_target', 'TargetModel', 'MOTION_MODES']
 
@@ -87,14 +87,7 @@ class TargetConfig:
 
 def _num(name: str, v, lo: float | None = None, strict: bool = False,
          allow_inf: bool = False) -> None:
-    ok = isinstance(v, Real) and not isinstance(v, bool) and not math.isnan(v)
-    ok = ok and (allow_inf or math.isfinite(v))
-    if ok and lo is not None:
-        ok = v > lo if strict else v >= lo
-    if not ok:
-        bound = '' if lo is None else (f' > {lo}' if strict else f' >= {lo}')
-        raise ValueError(f'target.{name}: expected a {"" if allow_inf else "finite "}'
-                         f'number{bound}, found {v!r}')
+    check_number('target', name, v, lo, strict, allow_inf)
 
 
 def validate_target(cfg: TargetConfig) -> TargetConfig:
