@@ -151,7 +151,7 @@ def run(sc: Scenario, progress: bool = False, wire: bool = True) -> RunResult:
             contacts = sonar.measure(k, t, i, xw[3], xw[4], xw[5], xt, yt)
             if W:
                 contacts = W.contacts(contacts, t)      # /auvN/sonar/contacts
-            raw = {j: (W.peer(m) if W else m) for j, m in heard.items() if j != i}
+            raw = {j: m for j, m in heard.items() if j != i}
             peers = channels[i].receive(k, t, (xw[3], xw[4]), raw)
             out = planners[i].step(t, xw, contacts, peers)
             sent[i] = out.broadcast
@@ -179,7 +179,8 @@ def run(sc: Scenario, progress: bool = False, wire: bool = True) -> RunResult:
             elif _failure_of(failures, i, t)['motion'] == 'drift':
                 x[i] = rk4_step(x[i], zero_tau, dt, params, cfg.substeps)
         target.step(dt)
-        heard = sent
+        # what the others receive at step k+1: each packet as it leaves the wire, once
+        heard = {j: W.peer(m) for j, m in sent.items()} if W else sent
         if progress and time.perf_counter() - last_print > 2.0:
             last_print = time.perf_counter()
             rtf = (t + dt) / (last_print - wall0)
