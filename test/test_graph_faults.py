@@ -16,6 +16,7 @@ Every GraphRun ends with the post-shutdown checks (exit codes, no traceback in a
 
 import math
 import random
+import re
 import signal
 import sys
 import time
@@ -142,8 +143,13 @@ def _lost_vehicle_run(tmp_path, victim):
         survivors = [i for i in range(N_VEH) if i != victim]
         for i in survivors:
             assert g.probe.odom[i][-1][0] == g.n_steps - 1
+        # the victim ran up to the kill and stopped: its last odometry is no earlier than
+        # the kill request and no later than the step the clock declared it down from.  (How
+        # far past T_KILL the graph got before SIGKILL landed depends on machine load.)
         k_dead = g.probe.odom[victim][-1][0]
-        assert abs(k_dead * g.dt - T_KILL) < 2.0, k_dead
+        m = re.search(rf'auv{victim} is DOWN from step (\d+)', out)
+        k_down = int(m.group(1))
+        assert round(T_KILL / g.dt) <= k_dead <= k_down, (k_dead, k_down)
         lead, wing = survivors
         e_range, e_spacing = _end_errors(g, lead, wing)
         # the planner events of the survivors: the victim lost, auv1 leads (lead loss)
@@ -155,9 +161,10 @@ def _lost_vehicle_run(tmp_path, victim):
             ev = [ln for ln in logs[i].splitlines() if 'lost' in ln or 'lead' in ln]
             print(f'auv{i} events:', *ev[:6], sep='\n  ')
         assert e_range < RANGE_TOL and e_spacing < SPACING_TOL, (e_range, e_spacing)
-        t_ok = _reform_time(g, lead, wing, T_KILL)
+        t_dead = k_dead * g.dt
+        t_ok = _reform_time(g, lead, wing, t_dead)
         print(f'within {RANGE_TOL} m / {SPACING_TOL} m of L / W for good from sim t = {t_ok} s')
-        assert t_ok is not None and t_ok < T_KILL + 25.0, t_ok
+        assert t_ok is not None and t_ok < t_dead + 25.0, (t_ok, t_dead)
         if victim == 0:
             assert all(' lead 0 -> 1' in logs[i] for i in survivors)
     bag = params / 'bag'
