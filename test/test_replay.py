@@ -87,15 +87,15 @@ def test_controller_replayed_from_the_bag_reproduces_its_commands(recorded, tmp_
         node = rclpy.create_node('replay_probe', context=ctx)
         qos = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE,
                          history=HistoryPolicy.KEEP_LAST)
-        # two readers: the controller waits for its dynamics_sim and sim_clock readers
-        subs = [node.create_subscription(JointState, '/auv1/cmd', cb, qos)
-                for cb in (got.append, lambda _m: None)]
+        # the controller runs alone: it must not wait for its dynamics_sim and sim_clock
+        subs = [node.create_subscription(JointState, '/auv1/cmd', got.append, qos)]
         executor = rclpy.executors.SingleThreadedExecutor(context=ctx)
         executor.add_node(node)
         try:
             procs.append(start_process(
                 [ws_executable('auv_lq_controller', 'lq_controller'), '--ros-args', '-r',
-                 '__ns:=/auv1', '--params-file', out / 'params.yaml'], env, tmp_path,
+                 '__ns:=/auv1', '--params-file', out / 'params.yaml',
+                 '-p', 'wait_for_consumers:=false'], env, tmp_path,
                 name='lq_controller'))
             procs.append(start_process(
                 [ws_executable('auv_bringup', 'player'), out / 'bag', '--topics', '/auv1/odom',

@@ -182,9 +182,10 @@ class GraphNode(Node):
 
     def __init__(self, node_name: str, specs: Sequence[ParamSpec],
                  build: Callable[[dict, str], object] | None, *,
-                 namespace: str | None = None, use_sim_time: bool = True):
+                 namespace: str | None = None, use_sim_time: bool = True, context=None):
         overrides = [Parameter('use_sim_time', value=use_sim_time)]
-        super().__init__(node_name, namespace=namespace, parameter_overrides=overrides)
+        super().__init__(node_name, namespace=namespace, parameter_overrides=overrides,
+                         context=context)
         self.fqn = self.get_fully_qualified_name()
         pfile = params_file_from_argv()
         source = f'{pfile} [{self.fqn}]' if pfile else self.fqn
@@ -200,7 +201,7 @@ class GraphNode(Node):
         self.done = Future()            # set when the node wants its process to end
         self.exit_code = 0
         self._steady = steady_clock()
-        self._expect: list[tuple[object, int, str]] = []
+        self._expect: list[tuple[object, int, str, tuple]] = []
         self._ready_pub = self.create_publisher(String, READY_TOPIC, LATCHED_QOS)
         self._diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics', DIAG_QOS)
         self._diag = DiagnosticArray()
@@ -248,19 +249,45 @@ class GraphNode(Node):
         return step_of(stamp, self.dt_ns)
 
     # ---- start-up ----------------------------------------------------------------------
-    def expect(self, endpoint, count: int, label: str | None = None) -> None:
-        """Require ``count`` matched peers on a publisher/subscription before ready."""
-        if count > 0:
-            self._expect.append((endpoint, int(count), label or endpoint.topic_name))
+    def expect(self, endpoint, count: int = 0, label: str | None = None,
+               consumers: Sequence[str] = ()) -> None:
+        """Require ``count`` matched peers on a publisher/subscription before ready.
+
+        ``consumers`` (publishers): the fully qualified names of the graph nodes that read
+        the topic.  A bare count of matched subscribers can be met by a reader outside the
+        graph (the recorder, a test probe, ``ros2 topic echo``) while a consumer is not yet
+        matched, and the first message would not reach it; so a publisher with consumers
+        is ready only when each of them has a subscription on the topic in the ROS graph
+        and every subscription the graph knows on the topic (that can match) is matched.
+        With the parameter ``wait_for_consumers`` false, one matched reader of any name.
+        """
+        if consumers and not self.flat.get('wait_for_consumers', True):
+            consumers, count = (), max(int(count), 1)
+        want = max(int(count), len(consumers))
+        if want > 0:
+            self._expect.append((endpoint, want, label or endpoint.topic_name,
+                                 tuple(consumers)))
 
     def unmatched(self) -> list[str]:
         out = []
-        for ep, want, label in self._expect:
-            have = (ep.get_subscription_count() if isinstance(ep, Publisher)
-                    else ep.get_publisher_count())
-            if have < want:
-                kind = 'subscribers' if isinstance(ep, Publisher) else 'publishers'
-                out.append(f'{label} ({have}/{want} {kind})')
+        for ep, want, label, consumers in self._expect:
+            if not isinstance(ep, Publisher):
+                have = ep.get_publisher_count()
+                if have < want:
+                    out.append(f'{label} ({have}/{want} publishers)')
+                continue
+            have = ep.get_subscription_count()
+            unseen, known = [], 0
+            if consumers:
+                info = self.get_subscriptions_info_by_topic(ep.topic_name)
+                seen = {_fqn(i.node_namespace, i.node_name) for i in info}
+                unseen = [c for c in consumers if c not in seen]
+                # a transient-local reader cannot match a volatile writer: not waited for
+                known = sum(1 for i in info
+                            if i.qos_profile.durability != DurabilityPolicy.TRANSIENT_LOCAL)
+            if have < want or have < known or unseen:
+                text = f'{label} ({have}/{max(want, known)} subscribers'
+                out.append(text + (f'; not yet seen: {", ".join(unseen)})' if unseen else ')'))
         return out
 
     def announce_when_ready(self) -> None:
@@ -421,7 +448,7 @@ class GraphNode(Node):
         """Re-send ``pub``'s last message to a subscriber that matched late (restarted node).
 
         Returns the slot ``[pub, last bytes, subscription count when it was published,
-        wall time]``; the caller stores each message with :meth:`published`.  The last
+        wall time]``; the caller publishes through :meth:`publish_kept`.  The last
         message is sent again only when the node has published nothing for
         ``LATE_REPUBLISH_S`` (it waits: a consumer died or matched late) and a subscriber has appeared
         since, so a healthy run never sees a duplicate.
@@ -434,16 +461,23 @@ class GraphNode(Node):
         return slot
 
     @staticmethod
-    def published(slot: list, msg: bytes) -> None:
+    def publish_kept(slot: list, msg: bytes) -> None:
+        """Publish ``msg`` on the slot's publisher and keep it for a late subscriber.
+
+        The subscription count is read before the write: a reader that matches after it
+        (it may have missed the message) raises the count and gets the message again.
+        """
+        pub = slot[0]
+        slot[2] = pub.get_subscription_count()
+        pub.publish(msg)
         slot[1] = msg
         slot[3] = time.monotonic()
-        slot[2] = -1                    # read on the next check
 
     def _check_late(self) -> None:
         now = time.monotonic()
         for slot in self._republish:
             n = slot[0].get_subscription_count()
-            if slot[2] < 0 or n < slot[2]:
+            if n < slot[2]:
                 slot[2] = n
             elif n > slot[2] and slot[1] is not None and now - slot[3] > LATE_REPUBLISH_S:
                 slot[0].publish(slot[1])
@@ -544,6 +578,10 @@ def alive_at(hist: dict[int, list], j: int, k: int) -> bool:
 
 # ---------------------------------------------------------------------------------------
 # main
+
+def _fqn(namespace: str, name: str) -> str:
+    return f'{namespace.rstrip("/")}/{name}'
+
 
 def fatal_line(fqn: str, message: str) -> None:
     """The one-line start-up error on stderr: ``FATAL <fqn>: <message>``."""

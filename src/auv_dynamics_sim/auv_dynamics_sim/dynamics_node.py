@@ -47,8 +47,12 @@ class DynamicsNode(GraphNode):
         self.pub_odom = self.create_publisher(Odometry, 'odom', LOCKSTEP_PUB_QOS)
         self.sub_cmd = self.create_subscription(JointState, 'cmd', self.on_cmd, LOCKSTEP_QOS,
                                                 raw=True)
-        # odom -> lq_controller, formation_planner, target_sim; cmd <- lq_controller
-        self.expect(self.pub_odom, 3)
+        # odom -> lq_controller, formation_planner, target_sim (+ sim_clock, lockstep);
+        # cmd <- lq_controller
+        ns = self.get_namespace().rstrip('/')
+        self.expect(self.pub_odom, consumers=[f'{ns}/lq_controller', f'{ns}/formation_planner',
+                                              '/target_sim'] + ([] if self.realtime
+                                                                else ['/sim_clock']))
         self.expect(self.sub_cmd, 1)
         self.cmd_topic = f'{self.get_namespace().rstrip("/")}/cmd'
         self._late = self.republish_to_late(self.pub_odom)
@@ -98,8 +102,7 @@ class DynamicsNode(GraphNode):
 
     def _publish(self, k: int) -> None:
         msg = self._odom.encode_state(k * self.dt_ns, self.x)
-        self.pub_odom.publish(msg)
-        self.published(self._late, msg)
+        self.publish_kept(self._late, msg)
         self.k_next = k + 1
         self.step_done(k)
 

@@ -14,6 +14,7 @@ the namespace ``/auvN``.
     index            int, required   vehicle number (namespace /auvN)
     dt               double  0.1 s   step (scenario time.dt)
     mode             string  lockstep | realtime
+    wait_for_consumers bool  true    start-up: readers matched by name (every graph node)
     substeps         int     1       RK4 sub-steps per step
     params_file      string  ''      vehicle parameter YAML ('' = shipped remus100.yaml)
     profile          string  seed | coupled
@@ -47,6 +48,9 @@ TIME_SPECS = [
               max=10.0),
     ParamSpec('mode', 'lockstep', 'time mode: lockstep (input-complete barrier) or '
               'realtime (clock paced by the wall clock, inputs held)', choices=MODES),
+    ParamSpec('wait_for_consumers', True, 'start-up: wait until the graph nodes that read '
+              'this node\'s lockstep outputs are matched, by name; false: any matched reader '
+              'will do (a node run on its own, fed by the player)'),
 ]
 VEHICLE_SPECS = [
     ParamSpec('params_file', '', "vehicle parameter YAML (RemusParams keys); '' = the "

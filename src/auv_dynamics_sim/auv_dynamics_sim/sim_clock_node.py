@@ -114,7 +114,8 @@ class SimClockNode(GraphNode):
         # every node's TimeSource (best effort) + every lockstep/realtime own subscription
         n_nodes = 3 * self.n_veh + 1
         own = self.n_veh if not self.realtime else n_nodes
-        self.expect(self.pub_clock, n_nodes + own, '/clock')
+        self.expect(self.pub_clock, n_nodes + own, '/clock',
+                    consumers=expected_nodes(self.n_veh))
         self._status('waiting')
         self.t_created = time.monotonic()
         self.start_timer = self.create_timer(0.02, self._try_start, clock=self._steady)

@@ -59,10 +59,10 @@ class ControllerNode(GraphNode):
                                                  raw=True)
         self.sub_ref = self.create_subscription(Odometry, 'reference', self.on_ref,
                                                 LOCKSTEP_QOS, raw=True)
-        self.expect(self.pub_cmd, 2)        # dynamics_sim + sim_clock
+        ns = self.get_namespace().rstrip('/')
+        self.expect(self.pub_cmd, consumers=[f'{ns}/dynamics_sim', '/sim_clock'])
         self.expect(self.sub_odom, 1)
         self.expect(self.sub_ref, 1)
-        ns = self.get_namespace().rstrip('/')
         self.t_odom, self.t_ref = f'{ns}/odom', f'{ns}/reference'
         self.first_step = None
         # a consumer that matched late (the dynamics, after a restart of this node) gets the
@@ -188,8 +188,7 @@ class ControllerNode(GraphNode):
             self.get_logger().warning(f'step {k}: {self.last_gain_warning}')
         self._tau_last = (float(tau[0]), float(tau[1]))
         cmd = self._cmd.encode(k * self.dt_ns, tau[0], tau[1])
-        self.pub_cmd.publish(cmd)
-        self.published(self._late, cmd)
+        self.publish_kept(self._late, cmd)
         if tr.last_relinearized:
             self.pub_gain.publish(gain_msg(tr.K.tolist()))
             self.pub_op.publish(operating_point_msg(tr.x_lin.tolist()))

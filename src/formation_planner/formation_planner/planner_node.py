@@ -79,8 +79,10 @@ class PlannerNode(GraphNode):
                                                  raw=True)
         self.sub_contacts = self.create_subscription(PoseArray, 'sonar/contacts',
                                                      self.on_contacts, LOCKSTEP_QOS, raw=True)
-        self.expect(self.pub_state, n - 1)
-        self.expect(self.pub_ref, 1)
+        ns = self.get_namespace().rstrip('/')
+        self.expect(self.pub_state, consumers=[f'/auv{j}/formation_planner'
+                                               for j in self.peers_idx])
+        self.expect(self.pub_ref, consumers=[f'{ns}/lq_controller'])
         self.expect(self.sub_odom, 1)
         self.expect(self.sub_contacts, 1)
         self._subs = []
@@ -229,8 +231,7 @@ class PlannerNode(GraphNode):
         self.pub_state.publish(self._packet.encode_packet(ns, b.state, b.mode, b.target))
         self.pub_target.publish(self._packet.encode_target(ns, b.target))
         ref = self._ref.encode_state(ns, out.x_ref)
-        self.pub_ref.publish(ref)
-        self.published(self._late, ref)
+        self.publish_kept(self._late, ref)
         if out.mode != self.mode:
             self.mode = out.mode
             self.pub_mode.publish(String(data=out.mode))

@@ -54,7 +54,7 @@ class TargetNode(GraphNode):
                                            raw=True)
             self.pub_contacts.append(pub)
             self.subs.append(sub)
-            self.expect(pub, 1)         # formation_planner i
+            self.expect(pub, consumers=[f'/auv{i}/formation_planner'])
             self.expect(sub, 1)         # dynamics_sim i
         self.good: dict[int, tuple] = {}        # last good pose per vehicle (lockstep)
         self.history: dict[int, tuple] = {}     # step -> target (x, y) (late vehicles)

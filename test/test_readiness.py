@@ -1,0 +1,103 @@
+"""Start-up readiness and late subscribers, with real rclpy and DDS (one process).
+
+* A publisher with named consumers is not ready while only a reader outside the graph
+  (a probe, the recorder, ``ros2 topic echo``) is matched: the first message would miss
+  the consumer.  It becomes ready once the consumer's subscription is seen and matched;
+  a transient-local reader (it cannot match a volatile writer) does not block it.
+* ``publish_kept``: a subscriber that matches right after a message was published gets
+  that message again once the publisher has been quiet for ``LATE_REPUBLISH_S``.
+"""
+
+import time
+
+import pytest
+
+pytestmark = pytest.mark.graph
+
+
+@pytest.fixture
+def ctx():
+    import rclpy
+    from rclpy.context import Context
+    from conftest import unique_domain_id
+    c = Context()
+    rclpy.init(context=c, domain_id=unique_domain_id())
+    nodes = []
+    yield c, nodes
+    for n in nodes:
+        n.destroy_node()
+    rclpy.shutdown(context=c)
+
+
+def _spin_until(c, nodes, cond, timeout=10.0):
+    from rclpy.executors import SingleThreadedExecutor
+    ex = SingleThreadedExecutor(context=c)
+    for n in nodes:
+        ex.add_node(n)
+    deadline = time.monotonic() + timeout
+    try:
+        while not cond():
+            assert time.monotonic() < deadline, 'condition not met in time'
+            ex.spin_once(timeout_sec=0.02)
+    finally:
+        for n in nodes:
+            ex.remove_node(n)
+
+
+def _graph_node(c, name, ns):
+    from auv_dynamics_sim.base_node import GraphNode
+    return GraphNode(name, [], None, namespace=ns, use_sim_time=False, context=c)
+
+
+def _plain(c, name, ns='/'):
+    import rclpy
+    return rclpy.create_node(name, namespace=ns, context=c)
+
+
+def test_foreign_reader_does_not_make_a_publisher_ready(ctx):
+    from nav_msgs.msg import Odometry
+    from rclpy.qos import DurabilityPolicy, QoSProfile
+    from auv_dynamics_sim.base_node import LOCKSTEP_PUB_QOS, LOCKSTEP_QOS
+    c, nodes = ctx
+    w = _graph_node(c, 'formation_planner', '/auv0')
+    nodes.append(w)
+    pub = w.create_publisher(Odometry, 'reference', LOCKSTEP_PUB_QOS)
+    w.expect(pub, consumers=['/auv0/lq_controller'])
+    probe = _plain(c, 'probe')
+    nodes.append(probe)
+    probe.create_subscription(Odometry, '/auv0/reference', lambda m: None, LOCKSTEP_QOS)
+    latched = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+    probe.create_subscription(Odometry, '/auv0/reference', lambda m: None, latched)
+    _spin_until(c, nodes, lambda: pub.get_subscription_count() >= 1
+                and len(w.get_subscriptions_info_by_topic('/auv0/reference')) >= 2)
+    time.sleep(0.3)
+    _spin_until(c, nodes, lambda: True)
+    missing = w.unmatched()
+    # the bare count (1 matched, 1 wanted) would have said ready
+    assert pub.get_subscription_count() == 1
+    assert missing == ['/auv0/reference (1/1 subscribers; not yet seen: '
+                       '/auv0/lq_controller)'], missing
+    ctl = _plain(c, 'lq_controller', '/auv0')
+    nodes.append(ctl)
+    ctl.create_subscription(Odometry, 'reference', lambda m: None, LOCKSTEP_QOS)
+    _spin_until(c, nodes, lambda: not w.unmatched())
+    assert pub.get_subscription_count() == 2      # probe + controller; the latched one can't
+
+
+def test_subscriber_matched_just_after_a_publish_gets_it_again(ctx):
+    from std_msgs.msg import String
+    from auv_dynamics_sim.base_node import LATE_REPUBLISH_S, LOCKSTEP_PUB_QOS, LOCKSTEP_QOS
+    c, nodes = ctx
+    w = _graph_node(c, 'writer', '/auv0')
+    nodes.append(w)
+    pub = w.create_publisher(String, 'out', LOCKSTEP_PUB_QOS)
+    slot = w.republish_to_late(pub)
+    w.publish_kept(slot, String(data='step 0'))     # nobody matched yet: the message is lost
+    got = []
+    late = _plain(c, 'late', '/auv0')
+    nodes.append(late)
+    late.create_subscription(String, 'out', lambda m: got.append(m.data), LOCKSTEP_QOS)
+    t0 = time.monotonic()
+    _spin_until(c, nodes, lambda: got, timeout=5.0 + LATE_REPUBLISH_S)
+    assert got == ['step 0']
+    assert time.monotonic() - t0 >= LATE_REPUBLISH_S * 0.9
