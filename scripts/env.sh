@@ -17,4 +17,11 @@ set +u
 # shellcheck disable=SC1091
 . "$_here/install/setup.bash"
 export AUV_WS="$_here"
-unset _here
+# the packages' executables (what `ros2 run <pkg> <exe>` finds) on PATH: player, recorder,
+# analyze, make_params, lq_controller, ...
+for _d in "$_here"/install/*/lib/*/; do
+  case "$_d" in */lib/python*) continue ;; esac
+  case ":$PATH:" in *":${_d%/}:"*) ;; *) PATH="${_d%/}:$PATH" ;; esac
+done
+export PATH
+unset _here _d

@@ -102,6 +102,8 @@ mp=("$WS/install/auv_bringup/lib/auv_bringup/make_params" "$SCENARIO" --out "$OU
 [ -n "$DURATION" ] && mp+=(--duration "$DURATION")
 [ $RECORD -eq 0 ] && mp+=(--no-record)
 if ! "${mp[@]}"; then
+  # nothing ran: remove the output directory again if it is still empty
+  rmdir "$LOGS" "$OUT" 2>/dev/null
   echo "run_formation: make_params failed for scenario $SCENARIO" >&2; exit 2
 fi
 PARAMS="$OUT/params.yaml"

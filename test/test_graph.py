@@ -320,11 +320,11 @@ def test_bad_parameter_stops_node_with_one_line(exe, ns, change, words, s1_param
 
 # ---- the launcher --------------------------------------------------------------------------
 
-def _launcher(args, timeout=120.0):
+def _launcher(args, timeout=120.0, cwd=None):
     cmd = ['bash', str(WS / 'scripts' / 'run_formation.sh'), *args,
            '--domain-id', str(unique_domain_id()), '--no-record', '--no-analysis']
     return subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                          timeout=timeout, env=ros_env())
+                          timeout=timeout, env=ros_env(), cwd=cwd)
 
 
 def test_launcher_runs_and_stops_every_node(tmp_path):
@@ -380,8 +380,10 @@ def test_launcher_stops_every_node_on_sigint(tmp_path):
     assert str(out) not in left, left        # no node of this run is left
 
 
-def test_launcher_rejects_bad_options():
-    r = _launcher(['scenario1', '--mode', 'fast'])
+def test_launcher_rejects_bad_options(tmp_path):
+    r = _launcher(['scenario1', '--mode', 'fast'], cwd=tmp_path)
     assert r.returncode == 2 and 'expected lockstep or realtime' in r.stderr
-    r = _launcher(['no_such_scenario'])
+    r = _launcher(['no_such_scenario'], cwd=tmp_path)
     assert r.returncode == 2 and 'unknown scenario' in r.stderr, r.stderr
+    # a run that never started leaves no empty output directory behind (default runs/...)
+    assert not (tmp_path / 'runs').exists() or not any((tmp_path / 'runs').iterdir())
