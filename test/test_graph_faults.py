@@ -445,6 +445,21 @@ def _netns_ok():
     return None
 
 
+def _wait_bag_complete(bag, topics, n, timeout):
+    from auv_bringup.bag import BagError, BagReader
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        try:
+            count = {}
+            for topic, *_ in BagReader(bag, recover=True).messages(topics=topics):
+                count[topic] = count.get(topic, 0) + 1
+            if all(count.get(t, 0) >= n for t in topics):
+                return
+        except BagError:                # the first chunk is not flushed yet
+            pass
+        time.sleep(1.0)
+
+
 class NetnsGraphRun(GraphRun):
     """GraphRun whose nodes with a label in ``inside`` run in network namespace ``ns``."""
 
@@ -506,7 +521,11 @@ def test_vehicle_in_own_network_namespace(tmp_path, monkeypatch):
             g.wait_for_clock_line('DONE', 120.0)
             ref = subprocess.run(['ip', 'netns', 'exec', ns, 'ip', '-s', 'link', 'show', vb],
                                  capture_output=True, text=True).stdout
-            time.sleep(1.0)
+            # over UDP a lost datagram is repaired on the writer's next heartbeat (seconds):
+            # the recorder may still be receiving; stop it once the bag it is writing has
+            # every step (read while open, up to its last flushed chunk), or after 30 s
+            _wait_bag_complete(params / 'bag', ['/auv0/odom', '/auv2/odom', '/target/odom'],
+                               g.n_steps, 30.0)
         last, count = {}, {}
         for topic, _, _, msg in BagReader(params / 'bag').messages(
                 topics=['/auv0/odom', '/auv2/odom', '/target/odom']):

@@ -75,7 +75,7 @@ def test_foreign_reader_does_not_make_a_publisher_ready(ctx):
     missing = w.unmatched()
     # the bare count (1 matched, 1 wanted) would have said ready
     assert pub.get_subscription_count() == 1
-    assert missing == ['/auv0/reference (1/1 subscribers; not yet seen: '
+    assert missing == ['/auv0/reference (1/2 subscribers; not yet seen: '
                        '/auv0/lq_controller)'], missing
     ctl = _plain(c, 'lq_controller', '/auv0')
     nodes.append(ctl)

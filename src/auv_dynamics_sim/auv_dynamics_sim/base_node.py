@@ -50,9 +50,10 @@ from std_msgs.msg import String
 from auv_dynamics_sim.conversions import dt_to_ns, raw_step, step_of
 from auv_dynamics_sim.params_spec import ParamSpec, check_value, validate_flat
 
-# Lockstep topics, readers: reliable, volatile, deep enough for the few steps an input can
-# run ahead of its consumer.
-LOCKSTEP_QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE,
+# Lockstep topics, readers: reliable, volatile.  In the graph an input runs only a few steps
+# ahead of its consumer; the depth is for a paced replay (player) into a node that a loaded
+# machine starves for a while (100 lost a sample at 5x; 1000 costs < 1 MB per process).
+LOCKSTEP_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE,
                           durability=DurabilityPolicy.VOLATILE,
                           history=HistoryPolicy.KEEP_LAST)
 # ... writers: KEEP_ALL, so that a reader outside the barrier (the recorder) that falls
@@ -258,7 +259,9 @@ class GraphNode(Node):
         graph (the recorder, a test probe, ``ros2 topic echo``) while a consumer is not yet
         matched, and the first message would not reach it; so a publisher with consumers
         is ready only when each of them has a subscription on the topic in the ROS graph
-        and every subscription the graph knows on the topic (that can match) is matched.
+        and the matched count covers ``count`` plus every reader of another node that the
+        graph knows on the topic (that can match).  A dead consumer's subscription left in
+        the graph (SIGKILL, until its lease ends) neither blocks nor counts.
         With the parameter ``wait_for_consumers`` false, one matched reader of any name.
         """
         if consumers and not self.flat.get('wait_for_consumers', True):
@@ -277,16 +280,17 @@ class GraphNode(Node):
                     out.append(f'{label} ({have}/{want} publishers)')
                 continue
             have = ep.get_subscription_count()
-            unseen, known = [], 0
+            unseen, foreign = [], 0
             if consumers:
                 info = self.get_subscriptions_info_by_topic(ep.topic_name)
-                seen = {_fqn(i.node_namespace, i.node_name) for i in info}
-                unseen = [c for c in consumers if c not in seen]
-                # a transient-local reader cannot match a volatile writer: not waited for
-                known = sum(1 for i in info
-                            if i.qos_profile.durability != DurabilityPolicy.TRANSIENT_LOCAL)
-            if have < want or have < known or unseen:
-                text = f'{label} ({have}/{max(want, known)} subscribers'
+                names = [_fqn(i.node_namespace, i.node_name) for i in info]
+                unseen = [c for c in consumers if c not in names]
+                # readers outside the graph are matched on top of the consumers' (a
+                # transient-local one cannot match a volatile writer: not waited for)
+                foreign = sum(1 for i, n in zip(info, names) if n not in consumers and
+                              i.qos_profile.durability != DurabilityPolicy.TRANSIENT_LOCAL)
+            if have < want + foreign or unseen:
+                text = f'{label} ({have}/{want + foreign} subscribers'
                 out.append(text + (f'; not yet seen: {", ".join(unseen)})' if unseen else ')'))
         return out
 
