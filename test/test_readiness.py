@@ -8,25 +8,25 @@
   that message again once the publisher has been quiet for ``LATE_REPUBLISH_S``.
 """
 
+import sys
 import time
+from pathlib import Path
 
 import pytest
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))    # importlib mode: helpers
+from proc_utils import ros_context, unique_domain_id  # noqa: E402
 
 pytestmark = pytest.mark.graph
 
 
 @pytest.fixture
 def ctx():
-    import rclpy
-    from rclpy.context import Context
-    from conftest import unique_domain_id
-    c = Context()
-    rclpy.init(context=c, domain_id=unique_domain_id())
-    nodes = []
-    yield c, nodes
-    for n in nodes:
-        n.destroy_node()
-    rclpy.shutdown(context=c)
+    with ros_context(unique_domain_id()) as c:
+        nodes = []
+        yield c, nodes
+        for n in nodes:
+            n.destroy_node()
 
 
 def _spin_until(c, nodes, cond, timeout=10.0):

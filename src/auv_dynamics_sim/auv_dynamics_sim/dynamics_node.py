@@ -54,7 +54,7 @@ class DynamicsNode(GraphNode):
                                               '/target_sim'] + ([] if self.realtime
                                                                 else ['/sim_clock']))
         self.expect(self.sub_cmd, 1)
-        self.cmd_topic = f'{self.get_namespace().rstrip("/")}/cmd'
+        self.cmd_topic = f'{ns}/cmd'
         self._late = self.republish_to_late(self.pub_odom)
         if not self.realtime:
             self.sub_clock = self.create_subscription(Clock, '/clock', self.on_clock,

@@ -92,7 +92,6 @@ class PlannerNode(GraphNode):
                                            LOCKSTEP_QOS, raw=True)
             self._subs.append(sub)
             self.expect(sub, 1)
-        ns = self.get_namespace().rstrip('/')
         self.t_odom, self.t_contacts = f'{ns}/odom', f'{ns}/sonar/contacts'
         self.frame_contacts = f'auv{i}/base_link'
         self.x_good = None
