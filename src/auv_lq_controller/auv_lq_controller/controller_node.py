@@ -139,29 +139,14 @@ class ControllerNode(GraphNode):
             self._compute(k, x, r)
 
     def _late_start_gain(self, k: int, x, x_ref) -> None:
-        """First step k > 0: linearise at the straight-line point (see the docstring)."""
-        import dataclasses
-        if self.tracker.cfg.gain_policy == 'fixed':
-            # measured (scenario 1, restart at t = 40 s): a fixed gain at the straight-line
-            # point ends ~100 m off its slot; re-scheduling from there recovers (0.2 m)
-            self.tracker = LQTracker(dataclasses.replace(self.tracker.cfg,
-                                                         gain_policy='scheduled'),
-                                     self.tracker.params)
+        """First step k > 0: :meth:`LQTracker.restart` (straight-line point, see there)."""
         tr = self.tracker
-        xa, ra = np.asarray(x, dtype=float), np.asarray(x_ref, dtype=float)
-        point = tr._straight_point(xa, ra)
-        try:
-            K = tr._gain_at(point)
-        except ValueError as exc:
-            self.get_logger().warning(f'late start at step {k}: straight-line gain failed '
-                                      f'({exc}); using the tracker default')
+        if not tr.restart(x, x_ref):
+            self.get_logger().info(f'late start at step {k}: keeping the '
+                                   f'{tr.cfg.gain_policy} gain policy\'s own first gain')
             return
-        K.setflags(write=False)
-        point.setflags(write=False)
-        tr.K, tr.x_lin = K, point
-        tr.n_relin += 1
         self.get_logger().info(f'late start at step {k} (t = {k * self.dt:.3f} s): gain '
-                               f'linearised at the straight-line point {point.tolist()}')
+                               f'linearised at the straight-line point {tr.x_lin.tolist()}')
         self.pub_gain.publish(gain_msg(tr.K.tolist()))
         self.pub_op.publish(operating_point_msg(tr.x_lin.tolist()))
 

@@ -10,16 +10,19 @@ State ``x = [u, v, r, X, Y, psi]`` (m/s, m/s, rad/s, m, m, rad), input
   (7.12)-(7.13), after the rank tests (7.15) and (7.17); ``K[1, 2:5] = 0`` (eq 7.23).
 * :func:`control`: the seed law ``tau = -K (x - x_ref) + [Uss + 5 |range error|, 0]``,
   heading error wrapped, then clamped to the actuator limits.
-* :class:`LQTracker`: the per-vehicle controller (fixed gain computed at the first step
-  as ``auvControl.m``'s ``ii == 1``, or a scheduled gain), with the ``'seed'`` law or the
-  ``'improved'`` law (drag feed-forward, signed along-track term, integral action), which
+* :class:`LQTracker`: the per-vehicle controller (the gain printed in section 4.8, a
+  fixed gain computed at the first step as ``auvControl.m``'s ``ii == 1``, or a scheduled
+  gain), with the ``'seed'`` law or the ``'improved'`` law (drag feed-forward, signed
+  along-track term, integral action, thrust limited to the rated speed U_max), which
   removes the seed law's steady-state range error.
 
 Why the seed law leaves a range error: at steady speed ``u = u_ref`` the only thrust
 left is the position feedback, so the drag ``-X_uu u_ref^2`` = 1.62 u_ref^2 N must be
 produced by ``(K[0,3] + range_gain) e``: ``e = 1.62 u_ref^2 / (K[0,3] + 5)``
-(0.243 m for the gain of section 4.8 at 1.5 m/s).  Its range term is also unsigned: a
-vehicle ahead of its reference is pushed further ahead.
+(0.243 m at 1.5 m/s for K[0,3] = 10, the magnitude of the position gain ``sqrt(q_x /
+r_1)`` of section 4.8's weights; for the printed K the position gain acting along the
+track is ``K[0,3:5] . (cos h, sin h)`` for a track heading h).  Its range term is also
+unsigned: a vehicle ahead of its reference is pushed further ahead.
 """
 
 from __future__ import annotations
@@ -39,7 +42,11 @@ from auv_dynamics_sim.util import wrap_scalar
 N_STATES = 6
 N_INPUTS = 2
 LAWS = ('seed', 'improved')
-GAIN_POLICIES = ('fixed', 'scheduled')
+GAIN_POLICIES = ('printed', 'fixed', 'scheduled')
+# The steady-state gain printed in section 4.8 ("will be used for further simulation of this
+# thesis work"); K(2,3:5) are already zero there (eq 7.23).
+PRINTED_K = ((24.7417, 0.0, 0.0, 6.3298, 7.7417, 0.0),
+             (0.0, 9.6012, 0.0, 0.0, 0.0, -3.0132))
 # K(2,3), K(2,4), K(2,5) (1-based, eq 7.23; auvControl.m gain(2,3:5) = 0)
 MASKED_ENTRIES = ((1, 2), (1, 3), (1, 4))
 
@@ -273,8 +280,19 @@ def _feedback(K: np.ndarray, e: list) -> tuple[float, float]:
               + k1[5] * e[5]))
 
 
-def _clamp(thrust: float, rudder: float, params: RemusParams) -> np.ndarray:
-    t_max = params.thrust_max
+def rated_thrust(params: RemusParams) -> float:
+    """Thrust (N) that holds the rated speed ``U_max`` (Table 2.1): ``-X_uu U_max^2``.
+
+    From eq (5.18) at ``v = r = 0``, ``u_dot = 0``: with at most this thrust the vehicle
+    never exceeds ``U_max`` (13.44 N for 2.88 m/s; the thesis's clamp of 19.845 N holds
+    3.50 m/s).
+    """
+    return min(-params.X_uu * params.U_max * params.U_max, params.thrust_max)
+
+
+def _clamp(thrust: float, rudder: float, params: RemusParams,
+           t_max: float | None = None) -> np.ndarray:
+    t_max = params.thrust_max if t_max is None else t_max
     r_max = params.rudder_max
     # proper clamp: a large negative thrust gives 0 N (the printed code gives +19.845 N)
     thrust = 0.0 if thrust < 0.0 else (t_max if thrust > t_max else thrust)
@@ -340,8 +358,10 @@ def control_improved(x: Sequence[float], x_ref: Sequence[float], K: np.ndarray,
 
     ``thrust = -K[0] err - X_uu u_ref |u_ref| + along_gain e_at + integral_thrust``,
     ``rudder = -K[1] err``, with ``e_at`` = :func:`along_track_error` (m, positive when
-    the reference is ahead), then clamped like :func:`control`.  At steady speed the
-    feed-forward carries the drag, so no position error is needed to hold the speed.
+    the reference is ahead), then clamped like :func:`control` except that the thrust is
+    limited to :func:`rated_thrust` (the law never drives the vehicle above its rated
+    speed ``U_max``).  At steady speed the feed-forward carries the drag, so no position
+    error is needed to hold the speed.
 
     Parameters
     ----------
@@ -358,7 +378,7 @@ def control_improved(x: Sequence[float], x_ref: Sequence[float], K: np.ndarray,
     numpy.ndarray, shape (2,)
     """
     return _clamp(*_improved_unclamped(x, x_ref, K, params, along_gain, integral_thrust),
-                  params)
+                  params, rated_thrust(params))
 
 
 def _improved_unclamped(x: Sequence[float], x_ref: Sequence[float], K: np.ndarray,
@@ -391,9 +411,11 @@ class ControllerConfig:
     law : {'seed', 'improved'}
         ``'seed'``: :func:`control` (``auvControl.m``); ``'improved'``:
         :func:`control_improved` plus integral action.
-    gain_policy : {'fixed', 'scheduled'}
-        ``'fixed'``: linearise once, at the first step, at the current state, and keep the
-        gain (``auvControl.m``, ``ii == 1``).  ``'scheduled'``: linearise at the
+    gain_policy : {'printed', 'fixed', 'scheduled'}
+        ``'printed'``: the gain ``K_printed`` (default: the K printed in section 4.8) at
+        every step, no linearisation (``x_lin`` is NaN).  ``'fixed'``: linearise once, at
+        the first step, at the current state, and keep the gain (``auvControl.m``,
+        ``ii == 1``).  ``'scheduled'``: linearise at the
         straight-line point ``[max(u_op, lin_speed_min), 0, 0, X, Y, psi_op]`` and again
         whenever ``|wrap(psi_op - psi_lin)| > sched_heading_deg`` or
         ``|u_op - u_lin| > sched_speed``.
@@ -425,6 +447,9 @@ class ControllerConfig:
     integral_limit : float
         N, anti-windup clamp on the integral thrust ``|ki * integral| <= integral_limit``;
         the integral also stops while the thrust saturates in the direction of the error.
+    K_printed : numpy.ndarray, shape (2, 6)
+        The gain of the ``'printed'`` policy (default :data:`PRINTED_K`, section 4.8).
+        Stored read-only.
     """
 
     Q: Any = ((0.0, 0, 0, 0, 0, 0), (0, 0.0, 0, 0, 0, 0), (0, 0, 0.0, 0, 0, 0),
@@ -442,9 +467,10 @@ class ControllerConfig:
     along_gain: float = 5.0
     ki: float = 0.5
     integral_limit: float = 5.0
+    K_printed: Any = PRINTED_K
 
     def __post_init__(self) -> None:
-        for name in ('Q', 'R'):
+        for name in ('Q', 'R', 'K_printed'):
             try:
                 a = np.array(getattr(self, name), dtype=float)
             except (TypeError, ValueError):
@@ -485,6 +511,11 @@ def validate_controller(cfg: ControllerConfig) -> None:
     """
     _check_matrix('ControllerConfig.Q', cfg.Q, (N_STATES, N_STATES), 'psd')
     _check_matrix('ControllerConfig.R', cfg.R, (N_INPUTS, N_INPUTS), 'pd')
+    K = np.asarray(cfg.K_printed)
+    if K.shape != (N_INPUTS, N_STATES) or not np.all(np.isfinite(K)):
+        raise ValueError(f'ControllerConfig.K_printed: expected a finite 2x6 matrix, found '
+                         f'shape {K.shape}' + ('' if K.shape != (N_INPUTS, N_STATES)
+                                               else ' with non-finite entries'))
     for name, choices in (('law', LAWS), ('gain_policy', GAIN_POLICIES),
                           ('sched_on', SCHED_ON)):
         val = getattr(cfg, name)
@@ -554,6 +585,38 @@ class LQTracker:
         self.integral = 0.0
         self._t_prev: float | None = None
 
+    def restart(self, x: Sequence[float], x_ref: Sequence[float]) -> bool:
+        """Take over a vehicle in motion (a controller started after t = 0).
+
+        The first state such a controller sees can be a drifting, spinning hull, so the
+        gain is not linearised there: a ``'fixed'`` policy becomes ``'scheduled'`` (measured
+        in scenario 1 with a restart at t = 40 s: a fixed gain at the straight-line point
+        ends about 100 m off its slot, the scheduled one recovers) and the first gain is
+        linearised at the straight-line point ``[max(u_op, lin_speed_min), 0, 0, X, Y,
+        psi_op]``.  A ``'printed'`` policy keeps the printed gain.
+
+        Returns
+        -------
+        bool
+            True when a gain was set here (then ``K`` and ``x_lin`` hold it and
+            ``last_relinearized`` is True); False when the straight-line gain failed and
+            the next :meth:`step` linearises as usual, or for the printed policy.
+        """
+        import dataclasses
+        if self.cfg.gain_policy == 'printed':
+            return False
+        if self.cfg.gain_policy == 'fixed':
+            self.cfg = dataclasses.replace(self.cfg, gain_policy='scheduled')
+            self._mask = self.cfg.effective_mask
+        xa, ra = np.asarray(x, dtype=float), np.asarray(x_ref, dtype=float)
+        point = self._straight_point(xa, ra)
+        try:
+            K = self._gain_at(point)
+        except ValueError:
+            return False
+        self._set_gain(K, point)
+        return True
+
     def _operating_point(self, x: np.ndarray, x_ref: np.ndarray) -> tuple[float, float]:
         if self.cfg.sched_on == 'reference':
             return float(x_ref[0]), float(x_ref[5])
@@ -569,6 +632,9 @@ class LQTracker:
         return lq_gain(A, B, self.cfg.Q, self.cfg.R, mask=self._mask)
 
     def _relinearize(self, x: np.ndarray, x_ref: np.ndarray) -> None:
+        if self.cfg.gain_policy == 'printed':
+            self._set_gain(np.array(self.cfg.K_printed), np.full(N_STATES, np.nan))
+            return
         if self.cfg.gain_policy == 'fixed':
             point = x.copy()
         else:
@@ -590,6 +656,9 @@ class LQTracker:
                           stacklevel=3)
             K = self._gain_at(fallback)
             point = fallback
+        self._set_gain(K, point)
+
+    def _set_gain(self, K: np.ndarray, point: np.ndarray) -> None:
         K.setflags(write=False)
         point.setflags(write=False)
         self.K = K
@@ -600,7 +669,7 @@ class LQTracker:
     def _needs_gain(self, x: np.ndarray, x_ref: np.ndarray) -> bool:
         if self.K is None:
             return True
-        if self.cfg.gain_policy == 'fixed':
+        if self.cfg.gain_policy in ('fixed', 'printed'):
             return False
         u_op, psi_op = self._operating_point(x, x_ref)
         xl = self.x_lin
@@ -645,9 +714,10 @@ class LQTracker:
                                                  cfg.along_gain, cfg.ki * integral)
             # anti-windup: clamp (above) and no integration while the thrust saturates in
             # the direction the error pushes it (conditional integration)
-            if not ((thrust > self.params.thrust_max and e_at > 0.0)
+            t_rated = rated_thrust(self.params)
+            if not ((thrust > t_rated and e_at > 0.0)
                     or (thrust < 0.0 and e_at < 0.0)):
                 self.integral = integral
-            tau = _clamp(thrust, rudder, self.params)
+            tau = _clamp(thrust, rudder, self.params, t_rated)
         self._t_prev = float(t)
         return tau

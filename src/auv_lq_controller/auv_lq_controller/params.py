@@ -17,6 +17,7 @@ import numpy as np
 
 from auv_dynamics_sim.params import INDEX_SPEC, TIME_SPECS, VEHICLE_SPECS, vehicle_params
 from auv_dynamics_sim.params_spec import ParamSpec, validate_flat
+from auv_lq_controller.lq import PRINTED_K
 
 SPECS = [
     INDEX_SPEC, *TIME_SPECS, *VEHICLE_SPECS,
@@ -27,8 +28,12 @@ SPECS = [
               'row-major', length=(2, 4), min=-1e12, max=1e12),
     ParamSpec('law', 'seed', "control law: 'seed' (auvControl.m) or 'improved'",
               choices=('seed', 'improved')),
-    ParamSpec('gain_policy', 'fixed', "'fixed' (linearise once at the first step) or "
-              "'scheduled' (re-linearise past the thresholds)", choices=('fixed', 'scheduled')),
+    ParamSpec('gain_policy', 'fixed', "'printed' (the K of section 4.8, parameter "
+              "K_printed), 'fixed' (linearise once at the first step) or 'scheduled' "
+              "(re-linearise past the thresholds)", choices=('printed', 'fixed', 'scheduled')),
+    ParamSpec('K_printed', [v for row in PRINTED_K for v in row],
+              'gain of the printed policy, 12 entries row-major (section 4.8)', length=(12,),
+              min=-1e12, max=1e12),
     ParamSpec('sched_on', 'reference', "operating point of the scheduled policy: "
               "'reference' or 'state'", choices=('reference', 'state')),
     ParamSpec('sched_heading_deg', 10.0, 'heading change that triggers a new gain', 'deg',
@@ -75,7 +80,8 @@ def build(flat: dict, source: str = 'lq_controller'):
             sched_heading_deg=v['sched_heading_deg'], sched_speed=v['sched_speed'],
             lin_speed_min=v['lin_speed_min'], range_gain=v['range_gain'], uss=v['uss'],
             mask=mask, along_gain=v['along_gain'], ki=v['ki'],
-            integral_limit=v['integral_limit'])
+            integral_limit=v['integral_limit'],
+            K_printed=np.asarray(v['K_printed'], dtype=float).reshape(2, 6))
     except ValueError as exc:
         raise ValueError(f'{source}: {exc}') from None
 

@@ -468,5 +468,27 @@ def test_improved_integral_has_anti_windup(seed):
     tracker.reset()
     for k in range(50):
         tau = tracker.step(0.1 * k, x, far)
-    assert tau[0] == 19.845
+    assert tau[0] == pytest.approx(1.62 * 2.88 ** 2)     # the rated thrust (U_max)
     assert tracker.integral == 0.0
+
+
+def test_mask_needs_the_low_speed_design():
+    """README deviation 8: K(2,2) ~ 1/u (9.60 at 0.1 m/s, 0.64 at 1.5 m/s); masked (7.23),
+    the gain designed at 0.1 m/s is stable at 1.5 m/s, the one designed at 1.5 m/s has a
+    slowly growing oscillation there (+0.006 +- 3.15j 1/s), at 2.0 m/s design +0.070."""
+    p = load_params(profile='seed', fins='code')
+    Q, R = np.diag([0, 0, 0, 500, 500, 1500.0]), np.diag([5, 500.0])
+
+    def design(u):
+        A, B = lq.linearize([u, 0, 0, 0, 0, 0], p)
+        return lq.lq_gain(A, B, Q, R, mask=True)
+
+    A15, B15 = lq.linearize([1.5, 0, 0, 0, 0, 0], p)
+    k01, k15, k20 = design(0.1), design(1.5), design(2.0)
+    assert_allclose(k01[1, 1] / k15[1, 1], 15.0, rtol=1e-3)
+    assert_allclose(k01[1, 1], 9.6012, atol=1e-3)
+    worst = {name: max(np.linalg.eigvals(A15 - B15 @ K).real)
+             for name, K in (('0.1', k01), ('1.5', k15), ('2.0', k20))}
+    assert worst['0.1'] < 1e-9
+    assert_allclose(worst['1.5'], 0.0059, atol=5e-4)
+    assert_allclose(worst['2.0'], 0.070, atol=2e-3)

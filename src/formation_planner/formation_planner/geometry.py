@@ -34,7 +34,7 @@ dots are typesetting debris and the equations define reference *positions/headin
 They are circular (``psi_ix`` is defined from ``x_ix, y_ix`` which are defined from
 ``psi_ix``), and even with ``psi_ix`` dropped the offset ``(-sin psi_t, -cos psi_t)`` is
 perpendicular to the target heading only for psi_t = 0 or pi/2 multiples: the sign of
-one term is lost.  The intended geometry (Fig 5.2, text of section 5.2, DESIGN.md sec. 6)
+one term is lost.  The intended geometry (Fig 5.2, text of section 5.2, docs/THESIS_NOTES.md)
 is a line-abreast formation:
 
 - wing ``ix`` sits at ``W`` (times its rank) to one side of the lead, on the line

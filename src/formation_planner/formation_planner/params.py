@@ -44,6 +44,8 @@ SPECS = [
               length=2),
     ParamSpec('default_target_speed', 1.5, 'u_ref in track mode while the target speed is '
               'unknown', 'm/s', min=0.0),
+    ParamSpec('u_max', 0.0, 'rated speed: the speed reference never exceeds it (0 = no '
+              'limit)', 'm/s', min=0.0),
     ParamSpec('lookahead', 0.0, 'look-ahead distance of the heading law (eq 6.12 reading; '
               '0 = off)', 'm', min=0.0),
     ParamSpec('peer_timeout', 0.0, 'a peer silent for longer is lost (0 = never)', 's',
@@ -119,7 +121,8 @@ def build(flat: dict, source: str = 'formation_planner'):
             peer_timeout=v['peer_timeout'] if v['peer_timeout'] > 0.0 else math.inf,
             startup_grace=v['startup_grace'],
             stale_timeout=v['stale_timeout'] if v['stale_timeout'] > 0.0 else math.inf,
-            slot_policy=v['slot_policy'])
+            slot_policy=v['slot_policy'],
+            u_max=v['u_max'] if v['u_max'] > 0.0 else math.inf)
         validate_planner(cfg)
     except ValueError as exc:
         raise ValueError(f'{source}: {exc}') from None

@@ -41,11 +41,16 @@ Logic of one step
      (search_heading)``, ``psi = search_heading``, ``u = search_speed``;
    - search, wing: its search slot around the lead's position (from the lead's message,
      extrapolated to t with the lead's velocity), frame heading = search_heading;
-   - track, lead: (8.1)-(8.3) from its own position, ``u = target speed``;
+   - track, lead: (8.1)-(8.3) from its own position, ``u = target speed``; its heading
+     is the line of sight (8.3), the look-ahead point lies on that line, so the lead
+     pursues the target and settles L behind it on its track;
    - track, wing: the reading of (8.4)-(8.6) in
      :func:`formation_planner.geometry.wing_reference`: slot of the track formation
      around the lead's (extrapolated) position in the frame of the target heading,
-     ``psi`` = the lead's line of sight to the target, ``u`` = target speed;
+     ``psi`` = the lead's line of sight to the target (with the look-ahead: toward the
+     slot moved ``lookahead`` ahead along the target heading, which steers a wing that is
+     off its slot sideways back onto it), ``u`` = target speed;
+   - the speed reference never exceeds ``u_max`` (the rated speed);
    - ``v = r = 0`` always (8.8)-(8.9).  Target speed unknown (one contact only): the
      last known speed, else ``default_target_speed``.
    When the lead's message is missing (only possible during the start-up grace or with
@@ -160,12 +165,14 @@ class PlannerConfig:
     lookahead : float
         Look-ahead distance (m) of the cross-track heading law, our reading of eq (6.12):
         the desired heading points from the vehicle to its reference point moved
-        ``lookahead`` metres ahead along the formation heading (search heading, or the
-        target heading in track mode), ``psi_des = atan2(y_err + D sin h, x_err + D cos h)``.
-        This is how a vehicle corrects a cross-track error, since the rudder gains on X and
-        Y are masked (7.23). For the lead in track mode it equals eq (8.3). 0 disables it:
-        headings are then exactly (8.3) / the wing reading of (8.6), and a wing that is off
-        its slot sideways is never steered back.
+        ``lookahead`` metres ahead along a direction h, ``psi_des = atan2(y_err + D sin h,
+        x_err + D cos h)``: h = the search heading in search mode; in track mode the
+        target heading for the wings, and for the lead its line of sight to the target,
+        which makes the lead's heading exactly eq (8.3) (its reference point lies on that
+        line).  This is how a wing corrects a cross-track error, since the rudder gains on
+        X and Y are masked (7.23).  0 disables it: headings are then exactly (8.3) / the
+        wing reading of (8.6), and a wing that is off its slot sideways is never steered
+        back.
     peer_timeout : float
         A peer whose latest message is older than this (s) is considered lost
         (math.inf = never); the "lost" timeout t2.
@@ -176,6 +183,11 @@ class PlannerConfig:
         A peer whose latest message is older than this (s) but not older than
         ``peer_timeout`` is flagged stale (events) and still extrapolated; the "stale"
         timeout t1 (math.inf = never flagged; must be <= ``peer_timeout``).
+    u_max : float
+        Rated speed (m/s) of the vehicle, Table 2.1's ``U_max`` = 2.88 m/s by default in
+        the shipped configuration: the speed reference is never above it (a target faster
+        than that is followed at ``u_max``), and ``search_speed`` must not exceed it.
+        math.inf = no limit.
     slot_policy : str
         How slots are re-assigned when the alive set changes: ``'index'`` (thesis,
         :func:`~formation_planner.formation.assign_slots`) or ``'nearest'``
@@ -200,6 +212,7 @@ class PlannerConfig:
     startup_grace: float = 0.0
     stale_timeout: float = math.inf
     slot_policy: str = 'index'
+    u_max: float = math.inf
 
     def __post_init__(self):
         n = self.n_vehicles
@@ -228,6 +241,10 @@ def validate_planner(cfg: PlannerConfig) -> PlannerConfig:
     _finite('search_heading', cfg.search_heading)
     _finite('search_speed', cfg.search_speed, 0.0)
     _finite('default_target_speed', cfg.default_target_speed, 0.0)
+    _finite('u_max', cfg.u_max, 0.0, strict=True, allow_inf=True)
+    if cfg.search_speed > cfg.u_max:
+        raise ValueError(f'planner.search_speed: expected <= u_max ({cfg.u_max:g} m/s, the '
+                         f'rated speed), found {cfg.search_speed:g} m/s')
     if len(cfg.search_origin) != 2:
         raise ValueError(f'planner.search_origin: expected 2 values (m), found '
                          f'{len(cfg.search_origin)}')
@@ -542,13 +559,21 @@ class FormationPlanner:
                 u_ref = self._last_speed
             else:
                 u_ref = cfg.default_target_speed
+            u_ref = min(u_ref, cfg.u_max)
             if anchor is None:
                 xr, yr, pr = lead_reference(target_t.x, target_t.y, X, Y, cfg.L)
             else:
                 along, cross = offset
                 xr, yr, pr = wing_reference(anchor[0], anchor[1], target_t.x, target_t.y,
                                             target_t.heading, along, cross)
-            heading = target_t.heading if target_t.heading is not None else pr
+            if anchor is None or target_t.heading is None:
+                # the lead looks ahead along its own line of sight (eq 8.3): its reference
+                # point lies on that line, so the law returns exactly the LOS angle and
+                # the lead pursues the target onto its track (a tractrix, lateral offset
+                # decaying as exp(-s / L) over the distance s run)
+                heading = pr
+            else:
+                heading = target_t.heading    # wings: cross-track correction to the slot
         else:
             u_ref = cfg.search_speed
             pr = cfg.search_heading
