@@ -33,6 +33,9 @@ class Histories:
     thrust_max, rudder_max : actuator limits (N, rad).
     track_slots : (N, 2) (along, cross) track slot per vehicle index (for neighbours).
     alive : (n, N) bool or None, vehicle up (publishing, controlled) at t_k; None = all.
+    slot_offset : (n, N, 2) or None, (along, cross) slot offset (m) each vehicle steers to
+        at t_k (the runner records it; in track mode the track slot, possibly re-assigned
+        after a loss).  None: ``track_slots`` by index, valid while every vehicle is up.
     """
 
     t: np.ndarray
@@ -49,6 +52,7 @@ class Histories:
     track_slots: np.ndarray | None = None
     extra: dict = field(default_factory=dict)
     alive: np.ndarray | None = None
+    slot_offset: np.ndarray | None = None
 
     @property
     def n_vehicles(self) -> int:
@@ -59,8 +63,7 @@ def _steady(values: np.ndarray, t: np.ndarray, t_start: float) -> float:
     """Mean of ``values`` over the last STEADY_FRACTION of [t_start, t_end]."""
     if len(t) == 0:
         return float('nan')
-    t0 = t_start + (1.0 - STEADY_FRACTION) * (t[-1] - t_start)
-    sel = t >= t0
+    sel = _window(t, t_start)
     if not np.any(sel):
         sel = slice(-1, None)
     return float(np.nanmean(values[sel]))
@@ -83,6 +86,120 @@ def settling_time(err: np.ndarray, t: np.ndarray, t_start: float,
     return float(ta[last + 1] - t_start)
 
 
+def target_frame(h: Histories) -> tuple[np.ndarray, np.ndarray]:
+    """Every vehicle's position in the target's frame: ``(along, cross)``, each (n, N), m.
+
+    Origin at the target, x along the target's heading, y to port (the frame of Fig 5.2):
+    ``along = (p - p_t) . (cos psi_t, sin psi_t)``, ``cross = (p - p_t) . (-sin psi_t,
+    cos psi_t)``.  The thesis's formation is the lead at ``(-L, 0)`` -- on the target's
+    track, L behind it -- and each wing at ``(-L + along_k, cross_k)`` of its slot k.
+    """
+    d = h.x[:, :, 3:5] - h.target[:, None, 0:2]
+    c = np.cos(h.target[:, 2])[:, None]
+    s = np.sin(h.target[:, 2])[:, None]
+    return c * d[..., 0] + s * d[..., 1], -s * d[..., 0] + c * d[..., 1]
+
+
+def formation_errors(h: Histories) -> tuple[np.ndarray, np.ndarray]:
+    """Along- and cross-track error of every vehicle from its slot, target frame, (n, N) m.
+
+    ``e = (along, cross) - (-L + slot_along, slot_cross)``, with the slot each vehicle
+    steers to (``h.slot_offset`` where recorded, else ``h.track_slots`` by index).  Only
+    defined in track mode, for a vehicle that is up (and, without ``slot_offset``, while
+    every vehicle is up: the index slots no longer hold after a loss); NaN elsewhere.
+    The lead's errors are its along offset + L and its cross-track offset.
+    """
+    along, cross = target_frame(h)
+    n_t, n = along.shape
+    nan = np.full((n_t, n), np.nan)
+    if h.slot_offset is not None:
+        slots = np.asarray(h.slot_offset, float)
+        valid = h.mode == 1
+    elif h.track_slots is not None:
+        slots = np.broadcast_to(np.asarray(h.track_slots, float)[None], (n_t, n, 2))
+        valid = (h.mode == 1) & (np.ones((n_t, n), bool) if h.alive is None
+                                 else np.all(h.alive, axis=1)[:, None])
+    else:
+        return nan, nan
+    if h.alive is not None:
+        valid = valid & np.asarray(h.alive, bool)
+    ea = np.where(valid, along - (slots[..., 0] - h.L), np.nan)
+    ec = np.where(valid, cross - slots[..., 1], np.nan)
+    return ea, ec
+
+
+def rudder_sign_flips(rudder: np.ndarray, rudder_max: float) -> int:
+    """Saturated rudder sign flips: how often the rudder, between samples at a limit,
+    goes from one limit to the other (bang-bang chatter counts one per flip; a full turn
+    one way then the other counts one)."""
+    sat = np.abs(rudder) >= rudder_max - 1e-9
+    sgn = np.sign(rudder[sat])
+    return int(np.count_nonzero(sgn[1:] != sgn[:-1]))
+
+
+def _window(t: np.ndarray, t_start: float) -> np.ndarray:
+    """Boolean mask of the steady window: the last STEADY_FRACTION of [t_start, t_end]."""
+    if len(t) == 0:
+        return np.zeros(0, bool)
+    return t >= t_start + (1.0 - STEADY_FRACTION) * (t[-1] - t_start)
+
+
+def _nan_stat(fn, values: np.ndarray) -> float:
+    v = values[np.isfinite(values)]
+    return float(fn(v)) if len(v) else float('nan')
+
+
+def target_frame_metrics(h: Histories, t: np.ndarray, t_start: float,
+                         tol: float = SETTLE_TOL) -> dict:
+    """The formation in the target's frame (:func:`formation_errors`), JSON-ready.
+
+    Per vehicle: its slot, the mean and the largest ``|e|`` of the along and cross errors
+    over the steady window (last 20 % after the switch), the final values and the
+    settling time of ``hypot(e_along, e_cross)`` into ``tol``.  ``lead``: the lead's
+    offsets from the target, along (vs ``-L``) and cross-track (vs 0).
+    """
+    ea, ec = formation_errors(h)
+    win = _window(t, t_start)
+    slots = (np.asarray(h.track_slots, float) if h.track_slots is not None
+             else np.zeros((h.n_vehicles, 2)))
+    vehicles = []
+    for i in range(h.n_vehicles):
+        a, c = ea[:, i], ec[:, i]
+        norm = np.hypot(a, c)
+        ok = np.isfinite(norm)
+        vehicles.append({
+            'index': i,
+            'slot_m': [float(v) for v in slots[i]],
+            'along_error_steady_m': _nan_stat(np.mean, a[win]),
+            'cross_error_steady_m': _nan_stat(np.mean, c[win]),
+            'along_error_max_steady_m': _nan_stat(np.max, np.abs(a[win])),
+            'cross_error_max_steady_m': _nan_stat(np.max, np.abs(c[win])),
+            'along_error_final_m': float(a[-1]) if len(a) else float('nan'),
+            'cross_error_final_m': float(c[-1]) if len(c) else float('nan'),
+            'settling_time_s': settling_time(norm[ok], t[ok], t_start, tol)
+            if np.any(ok) else float('nan'),
+        })
+    along, cross = target_frame(h)
+    li = h.lead.astype(int)
+    rows = np.arange(len(t))
+    la, lc = along[rows, li], cross[rows, li]
+    tracking = np.any(h.mode == 1, axis=1)
+    la = np.where(tracking, la, np.nan)
+    lc = np.where(tracking, lc, np.nan)
+    lead = {
+        'along_offset_steady_m': _nan_stat(np.mean, la[win]),
+        'cross_offset_steady_m': _nan_stat(np.mean, lc[win]),
+        'along_error_steady_m': _nan_stat(np.mean, la[win] + h.L),
+        'cross_offset_max_steady_m': _nan_stat(np.max, np.abs(lc[win])),
+        'along_offset_final_m': float(la[-1]) if len(la) else float('nan'),
+        'cross_offset_final_m': float(lc[-1]) if len(lc) else float('nan'),
+        'target_m': [-float(h.L), 0.0],
+    }
+    return {'frame': 'target: x along its heading, y to port; slot k at (-L + along_k, '
+                     'cross_k)',
+            'lead': lead, 'vehicles': vehicles, 'settle_tol_m': tol}
+
+
 def neighbour_pairs(track_slots: np.ndarray) -> list[tuple[int, int]]:
     """Pairs of vehicle indices that are neighbours in the line-abreast tracking formation.
 
@@ -97,8 +214,12 @@ def compute_metrics(h: Histories, links: dict | None = None) -> dict:
 
     Per vehicle: steady-state range error to its reference (eq 6.11), settling time of that
     error after the mode switch, control effort (integral of thrust, N s, and of rudder^2,
-    rad^2 s), fraction of steps at an actuator limit. Group: mode switch time, lead range to
-    the target vs L, neighbour spacing vs W.
+    rad^2 s), fraction of steps at an actuator limit, saturated rudder sign flips
+    (:func:`rudder_sign_flips`), top speed. Group: mode switch time, lead range to the
+    target vs L, neighbour spacing vs W, and ``target_frame``
+    (:func:`target_frame_metrics`): where the formation sits in the target's frame --
+    the quantity that shows whether the lead is on the target's track (a range alone
+    does not).
 
     With ``h.alive`` (vehicle losses), a vehicle's own figures cover the steps it was up,
     and ``formation`` (:func:`formation_metrics`) follows the vehicles that are up and how
@@ -143,6 +264,8 @@ def compute_metrics(h: Histories, links: dict | None = None) -> dict:
             'saturated_fraction': float(np.mean(sat)) if len(sat) else float('nan'),
             'mode_switch_time_s': float(t[sw[0]]) if len(sw) else None,
             'final_speed_mps': float(h.x[-1, i, 0]),
+            'max_speed_mps': float(np.max(h.x[up, i, 0])) if np.any(up) else float('nan'),
+            'rudder_sat_flips': rudder_sign_flips(rudder[up], h.rudder_max),
         })
 
     lead_idx = h.lead.astype(int)
@@ -175,6 +298,7 @@ def compute_metrics(h: Histories, links: dict | None = None) -> dict:
         'spacing': spacing,
         'vehicles': vehicles,
         'formation': formation_metrics(h, t, t_start, lead_dev, alive),
+        'target_frame': target_frame_metrics(h, t, t_start),
     }
     if links is not None:
         out['links'] = link_metrics(links)
@@ -281,11 +405,24 @@ def summary_lines(m: dict) -> list[str]:
     for k, s in m['spacing'].items():
         lines.append(f'spacing {k}: {s["steady_m"]:.3f} m (W = {m["W_m"]:g} m, '
                      f'error {s["steady_error_m"]:+.3f} m)')
+    tf = m.get('target_frame')
+    if tf is not None:
+        ld = tf['lead']
+        lines.append(f'lead in the target frame: {ld["along_offset_steady_m"]:+.3f} m along '
+                     f'(target -{m["L_m"]:g} m), {ld["cross_offset_steady_m"]:+.3f} m '
+                     f'cross-track (target 0; max |.| {ld["cross_offset_max_steady_m"]:.3f} m)')
+        for v in tf['vehicles']:
+            lines.append(f'auv{v["index"]} slot ({v["slot_m"][0]:g}, {v["slot_m"][1]:g}) m: '
+                         f'along error {v["along_error_steady_m"]:+.3f} m, cross error '
+                         f'{v["cross_error_steady_m"]:+.3f} m (max |.| '
+                         f'{v["along_error_max_steady_m"]:.3f} / '
+                         f'{v["cross_error_max_steady_m"]:.3f} m)')
     for v in m['vehicles']:
         st = v['settling_time_s']
         lines.append(
             f'auv{v["index"]}: range error {v["range_error_steady_m"]:.3f} m, settles '
             + (f'{st:.1f} s' if st == st else 'never') + ' after switch, '
-            f'saturated {100 * v["saturated_fraction"]:.1f} %, thrust integral '
-            f'{v["thrust_integral_Ns"]:.0f} N s')
+            f'saturated {100 * v["saturated_fraction"]:.1f} %, rudder limit-to-limit flips '
+            f'{v["rudder_sat_flips"]}, top speed {v["max_speed_mps"]:.2f} m/s, thrust '
+            f'integral {v["thrust_integral_Ns"]:.0f} N s')
     return lines

@@ -13,6 +13,9 @@ file                      content                                               
 ``range_error.png``       range error from the reference, eq (6.11)              6.5, 6.11
 ``tracking_range.png``    lead range from the target vs L                        6.6, 6.12
 ``spacing.png``           range between neighbouring tracking vehicles vs W      6.7, 6.13
+``formation_errors.png``  along/cross error of every vehicle from its slot, in   (none)
+                          the target's frame (the lead's slot: L behind the
+                          target on its track)
 ========================  =====================================================  ==========
 
 :func:`build_figures` returns the :class:`matplotlib.figure.Figure` objects (tests read
@@ -34,11 +37,12 @@ from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 
-from auv_bringup.metrics import Histories, neighbour_pairs
+from auv_bringup.metrics import SETTLE_TOL, Histories, formation_errors, neighbour_pairs
 
 __all__ = ['DPI', 'SNAPSHOT_INTERVAL', 'derived', 'figure_xy', 'figure_transition',
            'figure_turn', 'figure_states', 'figure_controls', 'figure_range_error',
-           'figure_tracking_range', 'figure_spacing', 'build_figures', 'write_figures',
+           'figure_tracking_range', 'figure_spacing', 'figure_formation_errors',
+           'build_figures', 'write_figures',
            'table41_figure', 'target_turns']
 
 DPI = 120
@@ -506,6 +510,46 @@ def figure_spacing(h: Histories, metrics: Mapping | None = None, title: str = ''
     return fig
 
 
+def figure_formation_errors(h: Histories, metrics: Mapping | None = None,
+                            title: str = '') -> Figure:
+    """Along- and cross-track error of every vehicle from its slot, target frame.
+
+    :func:`auv_bringup.metrics.formation_errors`: the frame has x along the target's
+    heading and y to port; the lead's slot is L behind the target on its track, a wing's
+    is its formation offset from there.  This is the figure that shows whether the
+    formation sits where the thesis puts it (a range plot does not: a lead abeam of the
+    target's track at range L has no range error).
+    """
+    fig = _figure(title, "formation errors in the target's frame", (11.0, 7.0))
+    t = np.asarray(h.t, float)
+    t_sw = _switch_time(h, metrics)
+    ea, ec = formation_errors(h)
+    ax_a, ax_c = fig.subplots(2, 1, sharex=True)
+    for ax, err, what in ((ax_a, ea, 'along-track'), (ax_c, ec, 'cross-track')):
+        for i in range(h.n_vehicles):
+            ax.plot(t, err[:, i], color=_color(i), lw=1.2, label=_vehicle_label(h, i))
+        ax.axhline(0.0, color='k', lw=0.8)
+        for sign in (-1.0, 1.0):
+            ax.axhline(sign * SETTLE_TOL, color='k', ls=':', lw=1.0,
+                       label=f'+-{SETTLE_TOL:g} m' if sign > 0 and ax is ax_a else None)
+        # linear within +-1 m, logarithmic beyond: the transient and the steady state
+        # (centimetres) both readable on one axis
+        ax.set_yscale('symlog', linthresh=SETTLE_TOL)
+        ax.set_ylabel(f'{what} error (m, symlog)')
+        _decorate_time_axes(ax, h, t_sw, label_events=ax is ax_a)
+    ax_a.set_title('error from the slot along the target heading (+ = ahead)')
+    ax_c.set_title('error from the slot across the target heading (+ = to port)')
+    ax_c.set_xlabel('time (s)')
+    if metrics is not None and metrics.get('target_frame') is not None:
+        ld = metrics['target_frame']['lead']
+        ax_c.text(0.01, 0.05, f'lead steady: {ld["along_offset_steady_m"]:+.3f} m along '
+                  f'(slot -{h.L:g} m), {ld["cross_offset_steady_m"]:+.3f} m cross-track',
+                  transform=ax_c.transAxes, va='bottom', fontsize=9,
+                  bbox={'facecolor': 'white', 'alpha': 0.8, 'edgecolor': '0.7'})
+    _legend_below(fig, [ax_a], h.n_vehicles + 3)
+    return fig
+
+
 # -- the set --------------------------------------------------------------------------------
 
 FIGURES: list[tuple[str, Callable[..., Figure | None]]] = [
@@ -517,6 +561,7 @@ FIGURES: list[tuple[str, Callable[..., Figure | None]]] = [
     ('range_error', figure_range_error),
     ('tracking_range', figure_tracking_range),
     ('spacing', figure_spacing),
+    ('formation_errors', figure_formation_errors),
 ]
 
 

@@ -14,7 +14,7 @@ from auv_bringup.scenario import load_scenario
 matplotlib.use('Agg')
 
 BASE = ['xy', 'xy_transition', 'states', 'controls', 'range_error', 'tracking_range',
-        'spacing']
+        'spacing', 'formation_errors']
 
 
 @pytest.fixture(scope='module')
@@ -188,9 +188,25 @@ def test_single_vehicle_and_too_short():
     figs = plots.build_figures(h, compute_metrics(h), 'one')
     assert list(figs) == BASE
     assert 'one vehicle: no neighbours' in [t.get_text() for t in figs['spacing'].axes[0].texts]
-    short = runner.run(load_scenario('scenario1', n_vehicles=1, duration=0.1)).histories
+    short = runner.run(load_scenario('scenario1', n_vehicles=1, duration=0.05)).histories
     with pytest.raises(ValueError, match='at least 2 steps'):
         plots.build_figures(short, None, 'short')
+
+
+def test_formation_errors_figure_shows_the_target_frame_errors(figs1, run1):
+    h, m = run1
+    fig = figs1['formation_errors']
+    ax_a, ax_c = fig.axes[:2]
+    assert 'along-track error (m, symlog)' == ax_a.get_ylabel()
+    assert 'cross-track error (m, symlog)' == ax_c.get_ylabel()
+    from auv_bringup.metrics import formation_errors
+    ea, ec = formation_errors(h)
+    for ax, err in ((ax_a, ea), (ax_c, ec)):
+        lines = [ln for ln in ax.get_lines() if ln.get_label().startswith('auv')]
+        assert len(lines) == h.n_vehicles
+        for i, ln in enumerate(lines):
+            assert_allclose(np.asarray(ln.get_ydata(), float), err[:, i], equal_nan=True)
+    assert any('lead steady' in t for t in _texts(fig))
 
 
 def test_no_switch_zoom_on_the_start(run1):
