@@ -1,5 +1,6 @@
 # Table 4.1 of the thesis (section 4.7): five Q/R weightings of the LQ tracker, one
 # vehicle tracking a target on a straight line.  Used by
+# auv_lq_controller.table41 (python -m auv_lq_controller.table41 prints the table) and
 # src/auv_lq_controller/test/test_table4_1.py (which also holds a literal copy of the
 # thesis's numbers and checks this file against it).
 # Numbers the thesis leaves open are chosen here and marked "chosen".
@@ -11,7 +12,9 @@ time:
 steady_fraction: 0.2       # steady-state value = mean over the last 20 % of the run (chosen)
 L: 15.0                    # m, target-to-vehicle tracking distance (section 4.7)
 target:
-  x0: 20.0                 # m (chosen: vehicle starts 5 m behind its reference)
+  x0: 15.0                 # m: the vehicle starts on its first reference point (L = 15 m
+                           # behind the target): "the initial vehicle heading error and
+                           # position error was kept to a minimum" (section 4.7)
   y0: 0.0                  # m
   heading_deg: 0.0         # deg, "a heading of zero degrees, or in the positive x direction"
   speed: 1.5               # m/s (chosen; consistent with the 0.15 m per 0.1 s step above)

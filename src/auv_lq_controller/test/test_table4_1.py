@@ -1,16 +1,16 @@
 """Table 4.1 of the thesis: five Q/R weightings, one vehicle, straight target (section 4.7).
 
-Scenario (config/table4_1.yaml): target at (20, 0) m, heading 0, 1.5 m/s; vehicle at the
-origin, heading 0, u = 0.1 m/s (5 m behind its first reference); L = 15 m; dt = 0.1 s;
-200 s.  Reference each step (eqs 8.1-8.3): the point L behind the target on the line of
-sight from the vehicle, psi_ref = LOS angle, u_ref = target speed, v_ref = r_ref = 0.
-Steady-state range error: mean of sqrt(ex^2 + ey^2) to the reference over the last 20 %.
+Set-up (config/table4_1.yaml, :mod:`auv_lq_controller.table41`): the vehicle starts on its
+first reference point (no position or heading error, as the thesis keeps them "to a
+minimum") at 0.1 m/s; target on heading 0 at 1.5 m/s; L = 15 m; dt = 0.1 s; 200 s.  Both
+result columns by the thesis's definitions: X = x - x_ref, Range = LOS distance - L, as
+means over the last 20 %.
 
-Seed law (fixed gain at the first step): the error is the thrust balance
-1.62 u^2 = (K[0,3] + 5) e, i.e. 0.6075, 0.6075, 0.3645, 0.3020, 0.2430 m; the thesis
-prints 0.6471, 0.6449, 0.4463, 0.3846, 0.3218 m.  Each of its Range values exceeds its
-|X| column by 0.1498-0.1500 m = 1.5 m/s * 0.1 s, i.e. the thesis measured the range one
-step out of phase with the reference; we match within 0.1 m.
+Seed law (fixed gain at the first step): X = -1.62 Vt^2 / (K[0,3] + 5) exactly, i.e.
+-0.6075, -0.6075, -0.3645, -0.3020, -0.2430 m, and Range = |X|.  The thesis's Range exceeds
+its |X| by one step of target motion (0.15 m), which a range measured to the target one step
+later reproduces; its X is 0.07-0.11 m smaller than ours and is not a steady state of the
+printed law (tested below): that residual is not explained.
 """
 
 import math
@@ -18,11 +18,9 @@ import math
 import numpy as np
 from numpy.testing import assert_allclose
 import pytest
-import yaml
 
-from auv_dynamics_sim.model import load_params, rk4_step
-from auv_dynamics_sim.util import find_config
-from auv_lq_controller.lq import ControllerConfig, LQTracker
+from auv_dynamics_sim.model import load_params
+from auv_lq_controller.table41 import load_table41, run_trial
 
 # Literal transcription of Table 4.1 (Q and R diagonals; the thesis's result columns).
 TRIALS = (
@@ -37,8 +35,7 @@ TRIALS = (
 
 @pytest.fixture(scope='module')
 def scenario():
-    with open(find_config('table4_1.yaml'), encoding='utf-8') as fh:
-        return yaml.safe_load(fh)
+    return load_table41()
 
 
 @pytest.fixture(scope='module')
@@ -46,48 +43,15 @@ def params():
     return load_params(profile='seed', fins='code')
 
 
-def run_trial(scenario, params, cfg, plant=None):
-    """Single-vehicle LOS tracking run; returns (steady range error m, tracker, final x)."""
-    plant = params if plant is None else plant
-    dt = scenario['time']['dt']
-    n = int(round(scenario['time']['duration'] / dt))
-    L = scenario['L']
-    tgt = scenario['target']
-    xt, yt = tgt['x0'], tgt['y0']
-    heading = math.radians(tgt['heading_deg'])
-    speed = tgt['speed']
-    x = np.array(scenario['vehicle']['x0'], dtype=float)
-    tracker = LQTracker(cfg, params)
-    ranges = np.empty(n)
-    for k in range(n):
-        los = math.atan2(yt - x[4], xt - x[3])
-        x_ref = np.array([speed, 0.0, 0.0, xt - L * math.cos(los), yt - L * math.sin(los),
-                          los])
-        tau = tracker.step(k * dt, x, x_ref)
-        ranges[k] = math.hypot(x_ref[3] - x[3], x_ref[4] - x[4])
-        x = rk4_step(x, tau, dt, plant, scenario['time']['substeps'])
-        xt += speed * dt * math.cos(heading)
-        yt += speed * dt * math.sin(heading)
-    tail = int(round(scenario['steady_fraction'] * n))
-    return float(np.mean(ranges[-tail:])), tracker, x
-
-
 @pytest.fixture(scope='module')
 def seed_results(scenario, params):
-    out = {}
-    for trial, q, r, *_ in TRIALS:
-        cfg = ControllerConfig.from_diag(q, r, law='seed', gain_policy='fixed')
-        out[trial] = run_trial(scenario, params, cfg)
-    return out
+    return {t[0]: run_trial(scenario, t[0], params) for t in TRIALS}
 
 
 @pytest.fixture(scope='module')
 def improved_results(scenario, params):
-    out = {}
-    for trial, q, r, *_ in TRIALS:
-        cfg = ControllerConfig.from_diag(q, r, law='improved', gain_policy='scheduled')
-        out[trial] = run_trial(scenario, params, cfg)
-    return out
+    return {t[0]: run_trial(scenario, t[0], params, law='improved', gain_policy='scheduled')
+            for t in TRIALS}
 
 
 def test_yaml_matches_the_thesis_transcription(scenario):
@@ -107,45 +71,66 @@ def test_thesis_range_exceeds_x_by_one_step_of_target_motion():
         assert_allclose(rng - abs(x_err), 0.15, atol=3e-4)
 
 
-def test_print_table(seed_results, improved_results):
-    lines = ['', 'Table 4.1 steady-state range error (m), last 20 % of 200 s',
-             'trial   thesis    seed law   theory 1.62*1.5^2/(K14+5)   improved (scheduled)']
-    for trial, *_, rng in TRIALS:
-        e, tracker, _ = seed_results[trial]
-        theory = 1.62 * 1.5 ** 2 / (tracker.K[0, 3] + 5.0)
-        lines.append(f'{trial:5d}   {rng:.4f}    {e:.4f}     {theory:.4f}'
-                     f'                      {improved_results[trial][0]:.2e}')
-    print('\n'.join(lines))
+def test_initial_error_is_kept_to_a_minimum(scenario, seed_results):
+    """The vehicle starts on its reference point; only trials 3-5 start at full thrust."""
+    assert scenario['target']['x0'] == scenario['L'] and scenario['target']['y0'] == 0.0
+    assert scenario['vehicle']['x0'][3:] == [0.0, 0.0, 0.0]
+    full = [t for t, r in seed_results.items() if r.saturated_steps > 0]
+    assert full == [3, 4, 5], {t: r.first_thrust for t, r in seed_results.items()}
+    assert seed_results[1].first_thrust < 19.0 and seed_results[2].first_thrust < 19.0
+
+
+def test_print_table(seed_results):
+    from auv_lq_controller.table41 import table_lines
+    print('\n' + '\n'.join(table_lines(list(seed_results.values()))))
 
 
 @pytest.mark.parametrize('trial', [t[0] for t in TRIALS])
-def test_seed_law_reproduces_table_4_1(seed_results, trial):
-    _, _, _, _, _, thesis_range = TRIALS[trial - 1]
-    e, tracker, x = seed_results[trial]
-    assert tracker.n_relin == 1                                 # gain of the first step
-    assert abs(e - thesis_range) < 0.1
-    theory = 1.62 * 1.5 ** 2 / (tracker.K[0, 3] + 5.0)
-    assert_allclose(e, theory, atol=1e-3)                       # the structural error
-    assert_allclose(x[0], 1.5, atol=1e-3)                       # keeps the target's speed
-    assert abs(x[4]) < 1e-3 and abs(x[5]) < 1e-3               # on the line, heading 0
+def test_seed_law_steady_state_is_the_thrust_balance(seed_results, trial):
+    r = seed_results[trial]
+    theory = 1.62 * 1.5 ** 2 / (r.K[0, 3] + 5.0)
+    assert_allclose(r.K[0, 3], math.sqrt(TRIALS[trial - 1][1][3] / TRIALS[trial - 1][2][0]),
+                    rtol=1e-6)                                  # |K(1,4:5)| = sqrt(qx/r1)
+    assert_allclose(r.X, -theory, atol=2e-4)                    # behind the reference
+    assert_allclose(r.range, theory, atol=2e-4)                 # on the track: Range = |X|
+    assert abs(r.Y) < 1e-4 and abs(r.heading) < 1e-4
+    assert_allclose(r.final_state[0], 1.5, atol=1e-3)           # keeps the target's speed
+
+
+@pytest.mark.parametrize('trial', [t[0] for t in TRIALS])
+def test_thesis_range_is_range_to_the_target_one_step_ahead(seed_results, trial):
+    """Our range to the target one step later exceeds our |X| by the thesis's 0.15 m."""
+    r = seed_results[trial]
+    _, _, _, x_thesis, _, range_thesis = TRIALS[trial - 1]
+    assert_allclose(r.range_ahead - abs(r.X), range_thesis - abs(x_thesis), atol=5e-4)
+
+
+@pytest.mark.parametrize('trial', [t[0] for t in TRIALS])
+def test_thesis_x_is_not_a_steady_state_of_the_printed_law(seed_results, trial):
+    """(K[0,3] + 5) |X_thesis| falls 0.66-1.07 N short of the 3.645 N that holds 1.5 m/s,
+    so the residual X difference (0.07-0.11 m) is not explained by the printed law."""
+    r = seed_results[trial]
+    x_thesis = TRIALS[trial - 1][3]
+    thrust = (r.K[0, 3] + 5.0) * abs(x_thesis)
+    assert 0.6 < 1.62 * 1.5 ** 2 - thrust < 1.1
+    assert 0.06 < abs(r.X) - abs(x_thesis) < 0.12
 
 
 @pytest.mark.parametrize('trial, theory', [(1, 0.6075), (2, 0.6075), (3, 0.3645),
                                            (4, 0.3020), (5, 0.2430)])
 def test_seed_steady_error_values(seed_results, trial, theory):
-    assert_allclose(seed_results[trial][0], theory, atol=5e-4)
+    assert_allclose(seed_results[trial].range, theory, atol=5e-4)
 
 
 def test_improved_law_removes_the_range_error_trial_5(improved_results):
-    e, tracker, x = improved_results[5]
-    assert e < 0.01
-    assert tracker.n_relin >= 1
-    assert_allclose(x[0], 1.5, atol=1e-3)
+    r = improved_results[5]
+    assert abs(r.X) < 0.01 and abs(r.range) < 0.01
+    assert_allclose(r.final_state[0], 1.5, atol=1e-3)
 
 
 @pytest.mark.parametrize('trial', [t[0] for t in TRIALS])
 def test_improved_law_all_trials(improved_results, seed_results, trial):
-    assert improved_results[trial][0] < 0.01 < seed_results[trial][0]
+    assert abs(improved_results[trial].range) < 0.01 < seed_results[trial].range
 
 
 @pytest.mark.parametrize('ki, bound', [(0.0, None), (0.5, 0.01)])
@@ -155,10 +140,9 @@ def test_integral_action_removes_a_drag_model_error(scenario, params, ki, bound)
     """
     import dataclasses
     plant = dataclasses.replace(params, X_uu=-2.0)
-    q, r = TRIALS[4][1], TRIALS[4][2]
-    cfg = ControllerConfig.from_diag(q, r, law='improved', gain_policy='scheduled', ki=ki)
-    e, tracker, _ = run_trial(scenario, params, cfg, plant=plant)
+    r = run_trial(scenario, 5, params, law='improved', gain_policy='scheduled', ki=ki,
+                  plant=plant)
     if bound is None:
-        assert_allclose(e, 0.38 * 1.5 ** 2 / (tracker.K[0, 3] + cfg.along_gain), rtol=0.02)
+        assert_allclose(abs(r.X), 0.38 * 1.5 ** 2 / (r.K[0, 3] + 5.0), rtol=0.02)
     else:
-        assert e < bound
+        assert abs(r.X) < bound
