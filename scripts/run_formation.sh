@@ -15,6 +15,9 @@
 #                       container); the recorder stays a separate process
 #   --executor E        events (default; rclpy's C++ EventsExecutor) | single
 #   --stop-timeout S    seconds to wait after SIGINT and after SIGTERM (default 10)
+#   --drain-timeout S   lockstep + recorder: seconds to wait, once the clock is done, for
+#                       the recorder to hold every step before the graph is stopped
+#                       (default 120); a bag that still lacks steps fails the run
 #   --extra-params F    a further ROS 2 params file given to every node after params.yaml
 #                       (overrides, e.g. '/auv1/formation_planner: ros__parameters: ...')
 #   --no-analysis       do not print the metrics summary at the end
@@ -40,6 +43,7 @@ DOMAIN=''
 RECORD=1
 CONTAINER=0
 STOP_TIMEOUT=10
+DRAIN_TIMEOUT=120
 EXTRA_PARAMS=''
 ANALYSIS=1
 scenario_set=0
@@ -55,6 +59,7 @@ while [ $# -gt 0 ]; do
     --container) CONTAINER=1; shift ;;
     --executor) export AUV_EXECUTOR="${2:?--executor needs a value}"; shift 2 ;;
     --stop-timeout) STOP_TIMEOUT="${2:?--stop-timeout needs a value}"; shift 2 ;;
+    --drain-timeout) DRAIN_TIMEOUT="${2:?--drain-timeout needs a value}"; shift 2 ;;
     --extra-params) EXTRA_PARAMS="${2:?--extra-params needs a value}"; shift 2 ;;
     --no-analysis) ANALYSIS=0; shift ;;
     -h|--help) usage; exit 0 ;;
@@ -254,6 +259,19 @@ while [ -z "$RESULT" ]; do
     FAILED_RC=$rc
   fi
 done
+# drain barrier: the publishers stay up until the recorder holds the final step, so a
+# recorder that fell behind (CPU starved, paused) still gets everything, or the run fails
+INCOMPLETE=''
+if [ "$RESULT" = done ] && [ $RECORD -eq 1 ] && [ "$MODE" = lockstep ]; then
+  t=0
+  while ! grep -q '^recorder: complete:' "$LOGS/recorder.log" 2>/dev/null; do
+    if [ "$t" -ge $(( DRAIN_TIMEOUT * 10 )) ]; then
+      INCOMPLETE="the recorder did not hold every step ${DRAIN_TIMEOUT} s after the clock was done"
+      break
+    fi
+    sleep 0.1; t=$((t + 1))
+  done
+fi
 sleep 0.3
 [ $STOPPING -eq 0 ] && stop_all
 
@@ -265,6 +283,10 @@ if [ "$RESULT" = failed ]; then
   status=1
 elif [ "$RESULT" = interrupted ]; then
   status=130
+elif [ -n "$INCOMPLETE" ]; then
+  echo "run_formation: FAILED: incomplete bag: $INCOMPLETE:" \
+       "$(grep -h '^recorder: incomplete:' "$LOGS/recorder.log" 2>/dev/null | tail -n 1)" >&2
+  status=1
 fi
 for i in "${!PIDS[@]}"; do
   c=${CODE[$i]:-0}
@@ -282,8 +304,8 @@ if [ "$RESULT" = done ]; then
   if [ $ANALYSIS -eq 1 ] && [ $RECORD -eq 1 ] && [ -d "$OUT/bag" ]; then
     # metrics summary, metrics.json and the chapter-6 figures of the recorded run
     "$WS/install/auv_bringup/lib/auv_bringup/analyze" "$OUT/bag" --out "$OUT/analysis" \
-      2>"$LOGS/analyze.log" || {
-        echo "run_formation: analysis failed: $(tail -n 1 "$LOGS/analyze.log")" >&2
+      --require-complete 2>"$LOGS/analyze.log" || {
+        echo "run_formation: FAILED: analysis: $(tail -n 1 "$LOGS/analyze.log")" >&2
         [ $status -eq 0 ] && status=1; }
   fi
 fi

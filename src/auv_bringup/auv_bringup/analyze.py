@@ -18,7 +18,7 @@ summary only and writes nothing; ``--no-figures`` writes ``metrics.json`` only.
 
 Rebuilding the histories from a bag (:func:`histories_from_messages`)
 ----------------------------------------------------------------------
-Messages are matched by ``header.stamp`` (sim time ``t_k = k dt``, DESIGN.md section 4):
+Messages are matched by ``header.stamp`` (sim time ``t_k = k dt``, docs/INTERFACES.md, "Step semantics"):
 
 * ``/auvN/odom`` (nav_msgs/Odometry) -> ``x[k, N] = [u, v, r, X, Y, psi]``: twist
   ``linear.x, linear.y, angular.z``, pose ``position.x, .y``, yaw of the orientation;
@@ -638,6 +638,9 @@ def main(argv=None) -> int:
     ap.add_argument('--summary', action='store_true',
                     help='print the metrics summary only; write nothing')
     ap.add_argument('--no-figures', action='store_true', help='write metrics.json only')
+    ap.add_argument('--require-complete', action='store_true',
+                    help='exit 1 (after writing everything) when the analysis had to drop '
+                         'steps at the end: the recording lacks the end of the run')
     ap.add_argument('--scenario', default=None,
                     help='scenario name or YAML for a bag that stores none '
                          '(default: L = 15 m, W = 10 m, line abreast)')
@@ -667,6 +670,11 @@ def main(argv=None) -> int:
         print(f'figures: {len(res.figures)} in {res.out_dir}')
         for p in res.figures:
             print(f'  {p}')
+    gaps = [n for n in res.notes if n.startswith('dropped')]
+    if args.require_complete and gaps:
+        print(f'analyze: {args.path}: incomplete recording: {"; ".join(gaps)}',
+              file=sys.stderr)
+        return 1
     return 0
 
 

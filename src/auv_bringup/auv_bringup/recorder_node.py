@@ -12,6 +12,13 @@ its subscription's queue.  log_time is the DDS reception time (wall clock), or w
 starved by the CPU stamps late); publish_time is the header stamp.  Timers run on the steady
 clock, so discovery and flushing go on while sim time stands still.
 
+Completeness (``dt`` > 0): every message of ``complete_topics`` (default ``ready_topics``, the
+graph's lockstep topics) is noted in a :class:`~auv_bringup.step_ledger.StepLedger`; when the
+clock's ``/sim/status`` says ``done: N steps`` and every such topic holds every step 0..N-1 the
+recorder prints ``recorder: complete: ...`` (the launcher waits for that line before it stops the
+publishers).  At the end it prints ``recorder: incomplete: ...`` naming what is missing, if
+anything.
+
 SIGINT and SIGTERM both end the recording: the subscriptions are drained (everything DDS delivered
 before the signal is written), the bag is closed (summary, indexes, ``metadata.yaml``) and a
 one-line summary is printed on stdout.  SIGKILL leaves at most ``flush_period`` s unflushed.
@@ -36,8 +43,12 @@ from rclpy.signals import SignalHandlerOptions
 from std_msgs.msg import String
 
 from auv_bringup.bag import BagError, BagWriter, get_message_class, qos_to_dict
+from auv_bringup.step_ledger import (StepLedger, down_steps, parse_done, raw_stamp_ns,
+                                     raw_string)
 
 READY_TOPIC = '/sim/ready'          # the lockstep start-up barrier of the graph (base_node)
+STATUS_TOPIC = '/sim/status'        # the clock's state: waiting / running / done: N steps ...
+ALIVE_TOPIC = '/sim/alive'          # the clock's live set (JSON events), transient local
 READY_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                        durability=DurabilityPolicy.TRANSIENT_LOCAL,
                        history=HistoryPolicy.KEEP_LAST)
@@ -125,6 +136,15 @@ class Recorder(Node):
             sa)).value or [])
         self._ready_pub = None
         self._sim_time = bool(self.get_parameter('use_sim_time').value)
+        dt = float(p('dt', 0.0, _descriptor(
+            'lockstep step (s): > 0 checks that the bag holds every step of complete_topics '
+            'once the clock is done (0 = no check)')).value)
+        complete = list(p('complete_topics', s, _descriptor(
+            'topics with one message per step whose completeness is checked (empty = '
+            'ready_topics)', sa)).value or []) or sorted(self._ready_topics)
+        self.ledger = StepLedger(complete, round(dt * 1e9)) if dt > 0.0 and complete else None
+        self.n_steps: int | None = None
+        self.completed = False
 
         if not output:
             output = time.strftime('rosbag2_%Y_%m_%d-%H_%M_%S')
@@ -217,10 +237,16 @@ class Recorder(Node):
                     return
                 stamp = clock.now().nanoseconds if sim_time else taken[1]['received_timestamp']
                 write(channel, taken[0], stamp)
+                if note is not None:
+                    note(taken[0])
+
+        note = self._note_hook(name)
 
         def on_message(data, info):
             write(channel, data, clock.now().nanoseconds if sim_time
                   else info['received_timestamp'])
+            if note is not None:
+                note(data)
             drain(_DRAIN_MAX)
 
         entry['sub'] = self.create_subscription(msg_class, name, on_message, qos, raw=True)
@@ -229,6 +255,53 @@ class Recorder(Node):
         self.get_logger().info(
             f'subscribed to {name} [{msgtype}] {qos.reliability.name.lower()}/'
             f'{qos.durability.name.lower()}')
+
+    def _note_hook(self, name: str):
+        """What to do with each message of ``name`` for the completeness check (or None)."""
+        ledger = self.ledger
+        if ledger is None:
+            return None
+        if name == STATUS_TOPIC:
+            def on_status(data):
+                n = parse_done(raw_string(data))
+                if n is not None and self.n_steps is None:
+                    self.n_steps = n
+                    ledger.expect(n)
+                    self._check_complete()
+            return on_status
+        if name == ALIVE_TOPIC:
+            def on_alive(data):
+                try:
+                    ledger.excuse_down(down_steps(raw_string(data)))
+                except (ValueError, KeyError, TypeError):
+                    self.get_logger().warning(f'{ALIVE_TOPIC}: unreadable live set')
+                    return
+                if self.n_steps is not None:
+                    self._check_complete()
+            return on_alive
+        if name not in ledger.topics:
+            return None
+
+        def on_step(data):
+            ledger.add(name, raw_stamp_ns(data))
+            if self.n_steps is not None and not self.completed:
+                self._check_complete()
+        return on_step
+
+    def _check_complete(self) -> None:
+        if not self.completed and self.ledger.complete():
+            self.completed = True
+            self.bag.flush()
+            print(f'recorder: complete: every step 0..{self.n_steps - 1} on '
+                  f'{len(self.ledger.topics)} lockstep topics', flush=True)
+
+    def completeness_line(self) -> str | None:
+        """``recorder: incomplete: ...`` when the check is on and the bag lacks steps."""
+        if self.ledger is None or self.completed:
+            return None
+        if self.n_steps is None:
+            return 'recorder: incomplete: the clock never reported done (run not finished)'
+        return f'recorder: incomplete: {self.ledger.describe_missing(self.n_steps)}'
 
     def drain(self) -> None:
         """Write everything DDS has delivered but the executor has not taken yet."""
@@ -271,6 +344,9 @@ def main(args=None) -> int:
     finally:
         if node is not None:
             try:
+                line = node.completeness_line()
+                if line is not None:
+                    print(line, flush=True)
                 summary = node.close()
                 print(f'recorder: wrote {summary["messages"]} messages on {summary["topics"]} '
                       f'topics to {summary["path"]} ({summary["size_bytes"] / 1e6:.2f} MB, '
