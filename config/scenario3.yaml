@@ -5,8 +5,11 @@ name: scenario3
 description: target ahead on 90 deg turns to 0 deg at 3 deg/s from t = 70 s
 seed: 1                      # chosen; only used by noisy sonar / lossy links
 time:
-  dt: 0.1                    # s; 10 Hz control and integration step. Inferred from Table 4.1:
-                             # its Range column exceeds |X| by 0.15 m = 1.5 m/s * 0.1 s in all 5 trials
+  dt: 0.05                   # s; 20 Hz control and integration step (chosen). The thesis gives no
+                             # step; Table 4.1's Range - |X| = 0.15 m = 1.5 m/s * 0.1 s points to
+                             # 0.1 s there, but at 10 Hz the rudder of the section 4.8 gain bangs
+                             # between +-15 deg while a vehicle sprints (~100 limit-to-limit flips
+                             # per vehicle per run); at 20 Hz there are 0-2 (README deviation 16)
   duration: 220.0            # s (chosen)
   substeps: 1                # RK4 substeps per step (auvProc.m: ii = 1)
 vehicle:
@@ -15,12 +18,11 @@ vehicle:
   fins: code                 # code: Y_deltar = rho*c_Lalpha*S_fin | table: Table 2.4 Y_uudr, N_uudr
 controller:
   law: seed                  # seed: auvControl.m | improved: drag feed-forward + signed along-track term
-  gain_policy: scheduled     # fixed: linearise once at the first step (ii == 1) | scheduled.
-                             # Deviation from the seed: with the fixed gain, linearised at the
-                             # search heading, the inside wing ends 5.3 m off its slot after the
-                             # 90 deg turn (K(1,4:5) still points along the old heading, and the
-                             # unsigned range term pushes an overshooting vehicle further).
-                             # The scheduled gain re-linearises every 10 deg / 0.25 m/s.
+  gain_policy: printed       # the K printed in section 4.8, "used for further simulation of this
+                             # thesis work" (K_printed below) | fixed: linearise once at the
+                             # first step (ii == 1) | scheduled: re-linearise every 10 deg / 0.25 m/s
+  K_printed: [[24.7417, 0.0, 0.0, 6.3298, 7.7417, 0.0],     # section 4.8
+              [0.0, 9.6012, 0.0, 0.0, 0.0, -3.0132]]
   Q_diag: [0.0, 0.0, 0.0, 500.0, 500.0, 1500.0]   # section 4.8
   R_diag: [5.0, 500.0]                            # section 4.8
   range_gain: 5.0            # auvControl.m range_gain
@@ -43,7 +45,7 @@ target:
   x0: 0.0                    # m (chosen: in front of the lead)
   y0: 50.0                   # m
   heading_deg: 90.0          # deg (chosen: ahead, same heading as the group)
-  speed: 1.5                 # m/s (chosen; Table 4.1's 0.15 m lag = 1.5 m/s * dt)
+  speed: 1.5                 # m/s (chosen; the speed of Table 4.1: its 0.15 m Range offset = 1.5 m/s * 0.1 s)
   mode: turn
   t_turn: 70.0               # s (chosen: the group has settled into the tracking formation)
   heading2_deg: 0.0          # chosen: a 90 deg turn to starboard

@@ -1,4 +1,4 @@
-"""The functional core of every package imports no ROS (DESIGN.md section 2).
+"""The functional core of every package imports no ROS (docs/INTERFACES.md: functional core).
 
 Each core module is imported in a fresh interpreter; after each import the test lists the
 modules that import pulled in and fails if any is ROS: ``rclpy`` (or a submodule), a
@@ -16,6 +16,7 @@ CORE_MODULES = (
     'auv_dynamics_sim.util',
     'auv_dynamics_sim.model',
     'auv_lq_controller.lq',
+    'auv_lq_controller.table41',
     'formation_planner.geometry',
     'formation_planner.estimator',
     'formation_planner.formation',
@@ -31,6 +32,7 @@ CORE_MODULES = (
     'auv_bringup.plots',
     'auv_bringup.analyze',
     'auv_bringup.bench',
+    'auv_bringup.step_ledger',
     'auv_dynamics_sim.params_spec',
     'auv_dynamics_sim.params',
     'auv_lq_controller.params',

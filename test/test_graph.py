@@ -1,6 +1,6 @@
 """The node graph as real processes over real DDS (launch_testing-shaped, see graph_fixtures).
 
-One lockstep run of scenario 1 (3 vehicles, the full 150 s at 10 Hz) is shared by the
+One lockstep run of scenario 1 (3 vehicles, the full 150 s at 20 Hz) is shared by the
 active tests (topics, stamps, search -> track, convergence, runner equivalence, gains,
 diagnostics); a second identical run checks determinism, an all-in-one-process run checks
 that mode, a realtime run the realtime mode; single-node starts check the bad-parameter
@@ -27,7 +27,7 @@ from proc_utils import (ros_env, start_process, stop_process,  # noqa: E402
 pytestmark = pytest.mark.graph
 
 N_VEH = 3
-DURATION = 150.0          # s of sim: scenario 1's full run (about 6 s of wall time)
+DURATION = 150.0          # s of sim: scenario 1's full run (3000 steps, about 15 s of wall time)
 
 
 def _states(probe, i):
@@ -55,7 +55,7 @@ def run1(s1_params, tmp_path_factory):
 # ---- active tests on run 1 -------------------------------------------------------------------
 
 def test_run_completes_and_reports_progress(run1):
-    assert run1.probe.status[-1].startswith('done: 1500 steps')
+    assert run1.probe.status[-1].startswith('done: 3000 steps')
     assert {'waiting', 'running'} <= set(run1.probe.status)
     expected = {f'/auv{i}/{n}' for i in range(N_VEH)
                 for n in ('dynamics_sim', 'lq_controller', 'formation_planner')}
@@ -109,12 +109,12 @@ def test_lockstep_stamps_increase_by_dt(run1):
 def test_group_switches_from_search_to_track(run1):
     for i in range(N_VEH):
         assert run1.probe.modes[i] == ['search', 'track'], (i, run1.probe.modes[i])
-    # the switch happens at the first detection (scenario 1: lead at t = 8.7 s), the wings
+    # the switch happens at the first detection (scenario 1: lead at t = 8.9 s), the wings
     # follow one acoustic step later
     log0 = run1.log('auv0_formation_planner')
-    assert 'mode search -> track at t=8.700 s (own detection)' in log0
+    assert 'mode search -> track at t=8.900 s (own detection)' in log0
     for i in (1, 2):
-        assert 'mode search -> track at t=8.800 s (peer 0 reports track)' in run1.log(
+        assert 'mode search -> track at t=8.950 s (peer 0 reports track)' in run1.log(
             f'auv{i}_formation_planner')
 
 
@@ -135,12 +135,14 @@ def test_gain_published_once_with_layout(run1):
     from auv_lq_controller.conversions import gain_from_msg
     for i in range(N_VEH):
         gains = run1.probe.gains[i]
-        assert len(gains) == 1              # fixed policy: one linearisation
+        assert len(gains) == 1              # printed policy: the K of section 4.8, once
         g = gains[0]
         assert [(d.label, d.size, d.stride) for d in g.layout.dim] == [('rows', 2, 12),
                                                                        ('cols', 6, 6)]
         K = np.array(gain_from_msg(g))
         assert K.shape == (2, 6) and K[1, 2] == K[1, 3] == K[1, 4] == 0.0
+        from auv_lq_controller.lq import PRINTED_K
+        assert K.tolist() == [list(r) for r in PRINTED_K]
 
 
 def test_diagnostics_published(run1):
@@ -157,7 +159,7 @@ def test_diagnostics_published(run1):
         assert sent > 100
         assert int(values[f'link {j}->0 delivered']) == sent
         assert values[f'link {j}->0 dropped'] == '0'
-        assert float(values[f'link {j}->0 mean_age_s']) == pytest.approx(0.1, abs=1e-9)
+        assert float(values[f'link {j}->0 mean_age_s']) == pytest.approx(0.05, abs=1e-9)
 
 
 def test_graph_matches_runner(run1):
@@ -331,7 +333,7 @@ def test_launcher_runs_and_stops_every_node(tmp_path):
     out = tmp_path / 'run'
     r = _launcher(['scenario1', '--vehicles', '2', '--duration', '10', '--out', str(out)])
     assert r.returncode == 0, r.stdout + r.stderr
-    assert '[sim_clock] DONE done: 100 steps' in r.stdout
+    assert '[sim_clock] DONE done: 200 steps' in r.stdout
     assert '(install executables)' in r.stdout or '(ros2 run)' in r.stdout
     logs = sorted(p.name for p in (out / 'logs').glob('*.log'))
     assert logs == sorted(['auv0_dynamics_sim.log', 'auv0_lq_controller.log',

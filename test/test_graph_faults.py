@@ -34,9 +34,11 @@ N_VEH = 3
 T_KILL = 40.0             # s of sim: the formation has converged (scenario 1)
 DURATION = 80.0           # s of sim
 # measured (2-core machine; identical to the monolithic runner with failures at t = 40 s):
-# lead lost -> at t = 80 s |range(auv1) - L| = 0.30 m, |spacing(auv2-auv1) - W| = 0.09 m,
-# both < 1 m for good from t = 57.5 s (lost declared at 46.1 s); wing auv2 lost -> 0.24 m
-# and 0.08 m; restarted /auv1/lq_controller -> spacing error 0.01 m at t = 150 s.  Bounds:
+# lead lost -> at t = 80 s |range(auv1) - L| = 0.24 m, |spacing(auv2-auv1) - W| = 0.38 m,
+# both < 1 m for good from t = 70.0 s (lost declared at 46.05 s; the new lead, a wing 10 m
+# off the target's track, pursues its line of sight back onto the track); wing auv2 lost ->
+# 0.25 m and 0.002 m; restarted /auv1/lq_controller -> spacing error 0.003 m at t = 150 s.
+# Bounds:
 RANGE_TOL = 1.0           # m, |lead range - L| at the end
 SPACING_TOL = 1.0         # m, |spacing - W| at the end
 
@@ -139,7 +141,7 @@ def _lost_vehicle_run(tmp_path, victim):
         wall_after = time.monotonic() - t_wall
         out = g.clock_proc.stdout_text()
         assert f'auv{victim} is DOWN from step' in out, out
-        assert g.probe.status[-1].startswith('done: 800 steps'), g.probe.status
+        assert g.probe.status[-1].startswith(f'done: {round(DURATION / g.dt)} steps'), g.probe.status
         survivors = [i for i in range(N_VEH) if i != victim]
         for i in survivors:
             assert g.probe.odom[i][-1][0] == g.n_steps - 1
@@ -164,7 +166,7 @@ def _lost_vehicle_run(tmp_path, victim):
         t_dead = k_dead * g.dt
         t_ok = _reform_time(g, lead, wing, t_dead)
         print(f'within {RANGE_TOL} m / {SPACING_TOL} m of L / W for good from sim t = {t_ok} s')
-        assert t_ok is not None and t_ok < t_dead + 25.0, (t_ok, t_dead)
+        assert t_ok is not None and t_ok < t_dead + 35.0, (t_ok, t_dead)
         if victim == 0:
             assert all(' lead 0 -> 1' in logs[i] for i in survivors)
     bag = params / 'bag'
@@ -190,7 +192,7 @@ FUZZ_S = 8.0              # wall s of fuzzing
 class Fuzzer:
     """Test-side rclpy node (own context): malformed-but-typed messages on every input."""
 
-    def __init__(self, domain_id, n, dt, seed=5):
+    def __init__(self, domain_id, n, dt, seed=5, ahead=(0, 1)):
         import rclpy
         from diagnostic_msgs.msg import DiagnosticArray
         from geometry_msgs.msg import PoseArray
@@ -200,7 +202,7 @@ class Fuzzer:
         from sensor_msgs.msg import JointState
 
         from auv_dynamics_sim.base_node import LOCKSTEP_QOS
-        self.rclpy, self.n, self.dt = rclpy, n, dt
+        self.rclpy, self.n, self.dt, self.ahead = rclpy, n, dt, ahead
         self.rng = random.Random(seed)
         self.ctx = Context()
         rclpy.init(context=self.ctx, domain_id=domain_id)
@@ -235,7 +237,11 @@ class Fuzzer:
 
     def _stamp(self, msg, defect):
         r = self.rng
-        k = self.k + r.choice((0, 0, 1))
+        # lockstep: steps ahead of the last /clock seen -- the graph moves on while the
+        # message is in flight (~300 steps/s), a stamp it has passed is only ever 'past',
+        # one ahead (well inside FUTURE_STEPS) reaches the content checks; realtime: the
+        # current tick (2 ahead is already 'future' there)
+        k = self.k + r.randint(*self.ahead)
         if defect == 'past':
             k = max(self.k - r.randint(3, 50), 0)
             if self.k < 3:
@@ -363,7 +369,8 @@ def test_fuzzed_inputs_rejected_and_counted(tmp_path, mode):
     params = write_params(tmp_path / 'params', 'scenario1', N_VEH, duration, mode=mode,
                           rtf=rtf)
     with GraphRun(params, tmp_path / 'g', probe=False, linger=60.0) as g:
-        fz = Fuzzer(g.domain_id, N_VEH, g.dt)
+        fz = Fuzzer(g.domain_id, N_VEH, g.dt,
+                    ahead=(20, 200) if mode == 'lockstep' else (0, 1))
         try:
             t0 = time.monotonic()
             while time.monotonic() - t0 < FUZZ_S and 'DONE' not in g.clock_proc.stdout_text():

@@ -77,7 +77,7 @@ def test_controller_replayed_from_the_bag_reproduces_its_commands(recorded, tmp_
     out, _ = recorded
     recorded_cmd = _cmds_by_stamp(
         m for _, _, _, m in BagReader(out / 'bag').messages(topics=['/auv1/cmd']))
-    assert len(recorded_cmd) == round(DURATION / 0.1)
+    assert len(recorded_cmd) == round(DURATION / 0.05)
 
     domain = unique_domain_id()
     env = ros_env(domain)

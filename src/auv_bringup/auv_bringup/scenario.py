@@ -23,6 +23,7 @@ from typing import Any
 import yaml
 
 from auv_dynamics_sim.util import find_config
+from auv_lq_controller.lq import PRINTED_K
 
 REQUIRED = object()
 
@@ -70,6 +71,14 @@ def _vec(n, elem=_num):
     def check(v):
         return isinstance(v, (list, tuple)) and len(v) == n and all(elem(x) for x in v)
     check.expected = f'a list of {n} finite numbers'
+    return check
+
+
+def _mat(rows, cols):
+    def check(v):
+        return (isinstance(v, list) and len(v) == rows
+                and all(_vec(cols)(r) for r in v))
+    check.expected = f'a list of {rows} rows of {cols} finite numbers'
     return check
 
 
@@ -137,10 +146,14 @@ SCHEMA: dict[str, dict[str, tuple]] = {
         'params_file': (_str, 'remus100.yaml'),
         'profile': (_choice('seed', 'coupled'), 'seed'),
         'fins': (_choice('code', 'table'), 'code'),
+        # rated speed (m/s) of the planners' speed reference; null = U_max of params_file
+        'u_max': (lambda v: v is None or _pos(v), None),
     },
     'controller': {
         'law': (_choice('seed', 'improved'), 'seed'),
-        'gain_policy': (_choice('fixed', 'scheduled'), 'fixed'),
+        'gain_policy': (_choice('printed', 'fixed', 'scheduled'), 'fixed'),
+        # the gain of gain_policy: printed (section 4.8), 2 rows of 6
+        'K_printed': (_mat(2, 6), [list(r) for r in PRINTED_K]),
         'Q_diag': (_vec(6, _nonneg), [0.0, 0.0, 0.0, 500.0, 500.0, 1500.0]),
         'R_diag': (_vec(2, _pos), [5.0, 500.0]),
         'range_gain': (_nonneg, 5.0),
@@ -222,6 +235,7 @@ SCHEMA: dict[str, dict[str, tuple]] = {
 for _sec in SCHEMA['formation.search'], SCHEMA['formation.track']:
     _sec['slots'][0].expected = 'a list of [along, cross] pairs (m)'
 SCHEMA['']['description'][0].expected = 'a string'
+SCHEMA['vehicle']['u_max'][0].expected = 'a positive speed (m/s), or null (U_max of params_file)'
 _SECTIONS = [s for s in SCHEMA if s]
 
 

@@ -215,10 +215,10 @@ def test_analyze_runner_folder_equals_runner_metrics(result, run_folder, tmp_pat
     assert_metrics_equal(got, compute_metrics(result.histories), rtol=0, atol=0)
     assert got['source'] == str(run_folder) and got['scenario'] == 'scenario1'
     stdout = capsys.readouterr().out
-    assert stdout.startswith('vehicles 3, 39.9 s, mode switch at 8.7 s')
+    assert stdout.startswith('vehicles 3, 40.0 s, mode switch at 8.9 s')
     assert f'run: {run_folder}' in stdout and f'metrics: {out / "metrics.json"}' in stdout
     pngs = sorted(out.glob('*.png'))
-    assert len(pngs) == 7
+    assert len(pngs) == 8
     for p in pngs:
         assert f'  {p}' in stdout
 
@@ -289,11 +289,11 @@ def test_installed_executable(run_folder, tmp_path):
     p = subprocess.run([str(exe), str(run_folder), '--summary'], capture_output=True,
                        text=True, timeout=120)
     assert p.returncode == 0, p.stderr
-    assert 'mode switch at 8.7 s' in p.stdout
+    assert 'mode switch at 8.9 s' in p.stdout
 
 
 def test_plots_and_analyze_import_no_ros():
-    """Both modules are pure (DESIGN.md section 2): no rclpy, *_msgs or rosidl on import."""
+    """Both modules are pure (docs/INTERFACES.md: functional core): no rclpy, *_msgs or rosidl on import."""
     probe = ('import sys, auv_bringup.plots, auv_bringup.analyze\n'
              'top = {m.split(".")[0] for m in sys.modules}\n'
              'print(sorted(t for t in top if t == "rclpy" or t.endswith("_msgs")'

@@ -147,7 +147,7 @@ def test_bag_metrics_equal_runner_metrics(run, bag_dir, tmp_path, capsys):
     assert got['vehicle_topics'] == ['/auv0', '/auv1', '/auv2']
     stdout = capsys.readouterr().out
     assert f'bag: {bag_dir}' in stdout
-    assert len(list(out.glob('*.png'))) == 7
+    assert len(list(out.glob('*.png'))) == 8
 
 
 def test_bag_histories_equal_runner_histories(run, bag_dir):

@@ -87,7 +87,7 @@ def test_cli_writes_histories_and_metrics(tmp_path, capsys):
     m = json.loads((tmp_path / 'metrics.json').read_text())
     assert m['scenario'] == 'scenario1' and m['n_vehicles'] == 3
     with np.load(tmp_path / 'histories.npz') as z:
-        assert z['x'].shape == (300, 3, 6)
+        assert z['x'].shape == (600, 3, 6)
     header = (tmp_path / 'histories.csv').read_text().splitlines()[0]
     assert header.startswith('t,target_X') and 'auv2_rudder' in header
     assert 'lead range to target' in capsys.readouterr().out

@@ -57,15 +57,15 @@ def test_ideal_enabled_channel_equals_perfect_links(runs):
     r1, m1 = run(acomms={'enabled': True})
     assert np.array_equal(r0.histories.x, r1.histories.x)
     tot = m1['links']['total']
-    assert tot['delivered'] == tot['sent'] == 6 * 1499
-    assert tot['mean_age_s'] == pytest.approx(0.1)
+    assert tot['delivered'] == tot['sent'] == 6 * 2999
+    assert tot['mean_age_s'] == pytest.approx(0.05)
 
 
 def test_metrics_keep_their_keys_and_add_links_and_formation(runs):
     r, m = runs['perfect']
-    assert set(m) == OLD_KEYS | {'links', 'formation'}
+    assert set(m) == OLD_KEYS | {'links', 'formation', 'target_frame'}
     plain = compute_metrics(r.histories)             # no counters given: no 'links'
-    assert set(plain) == OLD_KEYS | {'formation'}
+    assert set(plain) == OLD_KEYS | {'formation', 'target_frame'}
     assert plain['vehicles'] == m['vehicles'] and plain['spacing'] == m['spacing']
     assert set(m['links']['per_link']) == {'1->0', '2->0', '0->1', '2->1', '0->2', '1->2'}
     assert m['formation']['changes'] == [] and m['formation']['alive_final'] == [0, 1, 2]
@@ -92,13 +92,17 @@ def test_lead_lost_the_two_others_reform_and_track(runs):
     assert abs(f['lead_range_error_final_m']) < TOL and f['spacing_error_max_final_m'] < TOL
     (c,) = f['changes']
     assert (c['t_s'], c['down'], c['lead_before'], c['lead_after']) == (60.0, [0], 0, 1)
-    assert 6.0 < c['reform_time_s'] < 25.0          # measured 16.4 s (6 s of it detecting)
+    # measured 29.5 s (6 s of it detecting): the new lead, a wing 10 m off the target's
+    # track, pursues its line of sight back onto the track (eq 8.3)
+    assert 6.0 < c['reform_time_s'] < 35.0
+    lead = m['target_frame']['lead']
+    assert abs(lead['cross_offset_final_m']) < TOL and abs(lead['along_offset_final_m'] + L) < TOL
     # 'nearest': 1 moves to the centre, 2 keeps its starboard slot (no crossing)
     assert tuple(r.slot_offset[-1, 1]) == (0.0, 0.0)
     assert tuple(r.slot_offset[-1, 2]) == (0.0, -W)
     # a down vehicle's own figures stop at its failure
     v0 = m['vehicles'][0]
-    err = np.linalg.norm(h.x[599, 0, 3:5] - h.x_ref[599, 0, 3:5])
+    err = np.linalg.norm(h.x[1199, 0, 3:5] - h.x_ref[1199, 0, 3:5])
     assert v0['range_error_final_m'] == pytest.approx(err)
     assert any('lead 0 stale' in e for _, _, e in r.events)
 
@@ -173,8 +177,8 @@ def test_lossy_links_still_track(runs):
         assert 2.0 <= sw[i] - sw0[i] <= 2.35
     tot = m['links']['total']
     n = tot['sent']
-    assert n == 6 * 1499 and abs(tot['dropped']['loss'] - 0.3 * n) < 4 * np.sqrt(n * 0.21)
-    assert tot['mean_age_s'] == pytest.approx(2.1) and tot['max_age_s'] < 2.1 + 1e-6
+    assert n == 6 * 2999 and abs(tot['dropped']['loss'] - 0.3 * n) < 4 * np.sqrt(n * 0.21)
+    assert tot['mean_age_s'] == pytest.approx(2.05) and tot['max_age_s'] < 2.05 + 1e-6  # 2 s + dt
 
 
 # -- sparse detections: the estimate coasts and reports its uncertainty ----------------------

@@ -12,9 +12,10 @@ from auv_bringup.scenario import ScenarioError, load_scenario
 def test_shipped_scenarios_load(name):
     sc = load_scenario(name)
     assert sc.name == name
-    assert sc.dt == 0.1
+    assert sc.dt == 0.05
     assert sc.n_vehicles == 3
-    assert sc.n_steps == round(sc.data['time']['duration'] / 0.1)
+    assert sc.n_steps == round(sc.data['time']['duration'] / 0.05)
+    assert sc.data['controller']['gain_policy'] == 'printed'
 
 
 @pytest.mark.parametrize('overrides, key, found', [

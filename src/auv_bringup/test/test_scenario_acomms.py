@@ -20,7 +20,7 @@ def test_defaults_are_perfect_links_and_no_failures():
                  'slot_policy': 'nearest'}
     assert sc.data['failures'] == []
     cfg = build_configs(sc)
-    assert cfg.channels[1] == ChannelConfig(seed=1, dt=0.1)
+    assert cfg.channels[1] == ChannelConfig(seed=1, dt=0.05)
     assert (cfg.planners[1].stale_timeout, cfg.planners[1].peer_timeout,
             cfg.planners[1].startup_grace, cfg.planners[1].slot_policy) == \
         (2.0, 6.0, 6.0, 'nearest')
@@ -41,7 +41,7 @@ def test_acomms_and_peers_reach_the_planner_node_parameters():
     assert ch == ChannelConfig(enabled=True, sound_speed=1500.0, modem_latency=2.0,
                                max_range=500.0, loss_prob=0.3, loss_range_exponent=2.0,
                                min_interval=3.2, max_bytes=32, oversize='drop', seed=1,
-                               dt=0.1)
+                               dt=0.05)
     assert build_configs(sc).planners[2].slot_policy == 'index'
     # unlimited range travels as 0.0 (a ROS double cannot be .inf in every params parser)
     flat = node_flat_params(load_scenario('scenario1'))['/auv0/formation_planner']
@@ -75,7 +75,7 @@ def test_build_channel_errors_name_the_parameter():
     ({'peers': {'stale_timeout': 7.0}}, 'peers.stale_timeout', '7.0'),
     ({'peers': {'slot_policy': 'any'}}, 'peers.slot_policy', "'any'"),
     ({'acomms': {'enabled': True, 'modem_latency': 2.0, 'min_interval': 3.2},
-      'peers': {'lost_timeout': 5.0}}, 'peers.lost_timeout', 'expected > 5.3 s'),
+      'peers': {'lost_timeout': 5.0}}, 'peers.lost_timeout', 'expected > 5.25 s'),
     ({'failures': {'vehicle': 0}}, 'failures', "{'vehicle': 0}"),
     ({'failures': [{'vehicle': 3, 't': 60.0}]}, 'failures[0].vehicle', 'found 3'),
     ({'failures': [{'vehicle': 0, 't': -1.0}]}, 'failures[0].t', '-1.0'),
@@ -109,7 +109,7 @@ def test_failures_are_normalised_and_yaml_inf_is_accepted(tmp_path):
         {'vehicle': 0, 't': 60.0, 'rejoin': None, 'motion': 'drift'},
         {'vehicle': 2, 't': 10, 'rejoin': 20.0, 'motion': 'freeze'},
         {'vehicle': 2, 't': 20.0, 'rejoin': None, 'motion': 'drift'}]
-    assert loss_free_age(sc.data) == pytest.approx(2.2)
+    assert loss_free_age(sc.data) == pytest.approx(2.1)   # 2 s + 2 dt
     assert build_configs(sc).failures == tuple(sc.data['failures'])
 
 

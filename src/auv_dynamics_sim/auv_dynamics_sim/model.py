@@ -18,7 +18,7 @@ eqs (5.18)-(5.23), with the coefficients of Table 2.4 / ``auvDynamics.m``:
     \quad \dot\psi = r
 
 The signs are the code's (``auvProc.m``): ``(Y_ur - m)`` and ``Y_uv`` in sway, where eq
-(5.19) prints ``(Y_ur + m)`` and ``X_uv`` (DESIGN.md section 6).
+(5.19) prints ``(Y_ur + m)`` and ``X_uv`` (docs/THESIS_NOTES.md).
 
 Two profiles:
 

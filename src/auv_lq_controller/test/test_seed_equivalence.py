@@ -4,7 +4,7 @@ The functions below are an independent, line-by-line transcription of ``auvDynam
 (constants), ``auvProc.m`` (RK4 and ``f``) and the control part of ``auvControl.m``, with
 their own constants, so that a change in model.py / lq.py that alters the seed arithmetic
 is caught.  Two deliberate departures from the printed code, both documented in
-DESIGN.md section 6: the unbalanced parenthesis of ``dx(1)`` is read as
+docs/THESIS_NOTES.md: the unbalanced parenthesis of ``dx(1)`` is read as
 ``(X_vr+m)*x(2)*x(3)``, and the thrust clamp is applied in the proper order (the printed
 order turns a large negative thrust into +19.845 N).
 """
