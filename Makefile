@@ -5,7 +5,7 @@ PYTHON ?= python3.11
 VENV := .venv
 VENV_STAMP := $(VENV)/.installed
 BUILD_STAMP := install/.built
-SOURCES := $(shell find src -type f \( -name '*.py' -o -name 'package.xml' -o -name 'setup.cfg' \) -not -path '*/test/*' 2>/dev/null) $(wildcard config/*.yaml)
+SOURCES := $(shell find src -type f \( -name '*.py' -o -name 'package.xml' -o -name 'setup.cfg' -o -name '*.yaml' \) -not -path '*/test/*' 2>/dev/null)
 ENV := source scripts/env.sh
 
 .PHONY: all venv build run test bench clean

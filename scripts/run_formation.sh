@@ -147,13 +147,8 @@ start_node() {   # label pkg exe ns name [extra ros args...]
 start_container() {
   local extra=() cmd
   [ -n "$EXTRA_PARAMS" ] && extra=(--params-file "$EXTRA_PARAMS")
-  # the entry point graph_container once installed, else the module itself
-  if [ -x "$WS/install/auv_dynamics_sim/lib/auv_dynamics_sim/graph_container" ]; then
-    if [ $USE_ROS2 -eq 1 ]; then cmd=(ros2 run auv_dynamics_sim graph_container)
-    else cmd=("$WS/install/auv_dynamics_sim/lib/auv_dynamics_sim/graph_container"); fi
-  else
-    cmd=(python -m auv_dynamics_sim.base_node)
-  fi
+  if [ $USE_ROS2 -eq 1 ]; then cmd=(ros2 run auv_common graph_container)
+  else cmd=("$WS/install/auv_common/lib/auv_common/graph_container"); fi
   setsid "${cmd[@]}" "$OUT/nodes.txt" --ros-args --params-file "$PARAMS" "${extra[@]}" \
     "${clock_extra[@]}" >"$LOGS/container.log" 2>&1 </dev/null &
   PIDS+=($!)

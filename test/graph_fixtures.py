@@ -91,12 +91,12 @@ class Probe:
 
         from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 
-        from auv_dynamics_sim.base_node import LATCHED_QOS, READY_READER_QOS
+        from auv_common.ros.graph_node import LATCHED_QOS, READY_READER_QOS
         # keep-all, like the recorder: the probe is outside the barrier and may fall behind
         # on a loaded machine; a keep-last reader would then lose samples
         LOCKSTEP_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE,
                                   history=HistoryPolicy.KEEP_ALL)
-        from auv_dynamics_sim.conversions import (dt_to_ns, odom_fields, raw_cmd,
+        from auv_common.core.codecs import (dt_to_ns, odom_fields, raw_cmd,
                                                   raw_odom_state, raw_step)
         self._rclpy = rclpy
         self.ctx = Context()
@@ -191,7 +191,7 @@ class GraphRun:
     log_dir : Path
         Per-process ``<name>.out`` / ``.err``.
     container : bool
-        All graph nodes in one process (``python -m auv_dynamics_sim.base_node``).
+        All graph nodes in one process (``python -m auv_common.ros.graph_node``).
     extra_params : dict, optional
         ``{node fqn: {param: value}}`` written to a further params file (given after
         params.yaml to every process).
@@ -260,8 +260,7 @@ class GraphRun:
                     if line.strip() and not line.startswith('#')]
             rows = [r for r in rows if r[1] != 'recorder']
             if self.container:
-                import sys
-                cmd = [sys.executable, '-m', 'auv_dynamics_sim.base_node',
+                cmd = [executable('auv_common', 'graph_container'),
                        str(self.dir / 'nodes.txt'), '--ros-args', '--params-file',
                        str(self.dir / 'params.yaml'), '--params-file', str(self.overrides)]
                 self.clock_proc = self._start(cmd, 'container')

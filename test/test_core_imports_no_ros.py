@@ -13,7 +13,13 @@ import sys
 import pytest
 
 CORE_MODULES = (
-    'auv_dynamics_sim.util',
+    'auv_common.core.util',
+    'auv_common.core.params_spec',
+    'auv_common.core.codecs',
+    'auv_common.core.frames',
+    'auv_common.core.lockstep',
+    'auv_common.core.barrier',
+    'auv_common.core.topics',
     'auv_dynamics_sim.model',
     'auv_lq_controller.lq',
     'auv_lq_controller.table41',
@@ -33,7 +39,6 @@ CORE_MODULES = (
     'auv_bringup.analyze',
     'auv_bringup.bench',
     'auv_bringup.step_ledger',
-    'auv_dynamics_sim.params_spec',
     'auv_dynamics_sim.params',
     'auv_lq_controller.params',
     'formation_planner.params',

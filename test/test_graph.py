@@ -32,7 +32,7 @@ DURATION = 150.0          # s of sim: scenario 1's full run (3000 steps, about 1
 
 def _states(probe, i):
     """(k, [u, v, r, X, Y, psi]) per step from the recorded /auvN/odom."""
-    from auv_dynamics_sim.conversions import quat_to_yaw
+    from auv_common.core.codecs import quat_to_yaw
     return [(k, [f[43], f[44], f[48], f[0], f[1], quat_to_yaw(f[5], f[6])])
             for k, f in probe.odom[i]]
 

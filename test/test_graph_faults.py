@@ -201,7 +201,7 @@ class Fuzzer:
         from rosgraph_msgs.msg import Clock
         from sensor_msgs.msg import JointState
 
-        from auv_dynamics_sim.base_node import LOCKSTEP_QOS
+        from auv_common.ros.graph_node import LOCKSTEP_QOS
         self.rclpy, self.n, self.dt, self.ahead = rclpy, n, dt, ahead
         self.rng = random.Random(seed)
         self.ctx = Context()

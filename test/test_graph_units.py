@@ -14,8 +14,8 @@ import random
 import numpy as np
 import pytest
 
-from auv_dynamics_sim import conversions as C
-from auv_dynamics_sim.params_spec import ParamSpec, check_value, validate_flat
+from auv_common.core import codecs as C
+from auv_common.core.params_spec import ParamSpec, check_value, validate_flat
 
 SPECS = [
     ParamSpec('L', 15.0, 'lead distance', 'm', min=0.0),
@@ -77,9 +77,9 @@ def test_package_specs_build_the_core_configs():
     from target_sim import params as tgt
     from target_sim.motion import TargetConfig
     from target_sim.sonar import SonarConfig
-    rp, x0, dt, sub = dyn.build({'index': 1, 'initial_state': [1.0, 0.0, 0.0, 2.0, 3.0, 0.5]})
-    assert rp.profile == 'seed' and dt == 0.1 and sub == 1
-    np.testing.assert_array_equal(x0, [1.0, 0.0, 0.0, 2.0, 3.0, 0.5])
+    d = dyn.build({'index': 1, 'initial_state': [1.0, 0.0, 0.0, 2.0, 3.0, 0.5]})
+    assert d.params.profile == 'seed' and d.dt == 0.1 and d.substeps == 1
+    np.testing.assert_array_equal(d.initial_state, [1.0, 0.0, 0.0, 2.0, 3.0, 0.5])
     cfg = ctrl.build({'index': 0})
     assert isinstance(cfg, ControllerConfig)
     np.testing.assert_array_equal(np.diag(cfg.R), [5.0, 500.0])
@@ -89,11 +89,11 @@ def test_package_specs_build_the_core_configs():
     pc = plan.build({'index': 2, 'n_vehicles': 3,
                      'track_slots': [0.0, 0.0, 0.0, 7.0, 0.0, -7.0]})
     assert isinstance(pc, PlannerConfig) and pc.track_formation.slots[1] == (0.0, 7.0)
-    t, s, seed, n = tgt.build({'n_vehicles': 2, 'waypoints': [1.0, 2.0, 3.0, 4.0]})
-    assert isinstance(t, TargetConfig) and isinstance(s, SonarConfig)
-    assert t.waypoints == ((1.0, 2.0), (3.0, 4.0)) and (seed, n) == (0, 2)
+    tc = tgt.build({'n_vehicles': 2, 'waypoints': [1.0, 2.0, 3.0, 4.0]})
+    assert isinstance(tc.target, TargetConfig) and isinstance(tc.sonar, SonarConfig)
+    assert tc.target.waypoints == ((1.0, 2.0), (3.0, 4.0)) and (tc.seed, tc.n_vehicles) == (0, 2)
     clock = dyn.build_clock({'n_steps': 10})
-    assert clock['mode'] == 'lockstep' and clock['extra_ready'] == ()
+    assert clock.mode == 'lockstep' and clock.extra_ready == ()
 
 
 @pytest.mark.parametrize('builder, flat, words', [
@@ -117,7 +117,7 @@ def test_builders_raise_one_line(builder, flat, words):
 
 
 def test_coerce_numbers_for_generators():
-    from auv_dynamics_sim.params import coerce_numbers
+    from auv_common.core.params_spec import coerce_numbers
     out = coerce_numbers(SPECS, {'L': 2, 'n': 3, 'Q': [1, 2, 3, 4, 5, 6], 'law': 'seed'})
     assert out == {'L': 2.0, 'n': 3, 'Q': [1.0, 2.0, 3.0, 4.0, 5.0, 6.0], 'law': 'seed'}
     assert isinstance(out['L'], float) and isinstance(out['n'], int)
@@ -125,7 +125,7 @@ def test_coerce_numbers_for_generators():
 
 def test_descriptors():
     from rcl_interfaces.msg import ParameterType
-    from auv_dynamics_sim.base_node import descriptor_for
+    from auv_common.ros.params import descriptor_for
     d = descriptor_for(SPECS[0])
     assert d.read_only and d.type == ParameterType.PARAMETER_DOUBLE
     assert d.description == 'lead distance [m]'
@@ -136,6 +136,28 @@ def test_descriptors():
 
 
 # ---- CDR fast path ------------------------------------------------------------------------
+
+def _fill_odom(child: str, ns: int, x):
+    """An rclpy Odometry with state ``x`` (the reference our codec must reproduce)."""
+    from nav_msgs.msg import Odometry
+    u, v, r, X, Y, psi = x
+    msg = Odometry()
+    msg.header.frame_id = 'map'
+    msg.child_frame_id = child
+    msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(ns, 10 ** 9)
+    p = msg.pose.pose
+    p.position.x, p.position.y = float(X), float(Y)
+    p.orientation.z, p.orientation.w = math.sin(0.5 * psi), math.cos(0.5 * psi)
+    msg.twist.twist.linear.x, msg.twist.twist.linear.y = float(u), float(v)
+    msg.twist.twist.angular.z = float(r)
+    return msg
+
+
+def _odom_to_state(msg) -> list:
+    p, t = msg.pose.pose, msg.twist.twist
+    return [t.linear.x, t.linear.y, t.angular.z, p.position.x, p.position.y,
+            C.quat_to_yaw(p.orientation.z, p.orientation.w)]
+
 
 @pytest.mark.parametrize('frame, child', [('map', 'auv0/base_link'),
                                           ('map', 'auv12/target_estimate'), ('', ''),
@@ -149,12 +171,12 @@ def test_odom_codec_matches_rclpy(frame, child):
     cov = [rnd.random() for _ in range(36)]
     ns = 123_456_789_012
     ours = codec.encode_state(ns, x, cov)
-    ref = C.fill_odom(C.make_odom(child), ns, x)
+    ref = _fill_odom(child, ns, x)
     ref.header.frame_id = frame
     ref.pose.covariance = cov
     assert str(deserialize_message(ours, Odometry)) == str(ref)
     theirs = serialize_message(ref)
-    assert C.raw_odom_state(theirs) == C.odom_to_state(ref)
+    assert C.raw_odom_state(theirs) == _odom_to_state(ref)
     assert list(C.odom_fields(theirs)[7:43]) == cov
     assert C.raw_step(theirs, 100_000_000) == 1235
     assert C.raw_stamp_ns(theirs) == ns

@@ -45,7 +45,7 @@ def _spin_until(c, nodes, cond, timeout=10.0):
 
 
 def _graph_node(c, name, ns):
-    from auv_dynamics_sim.base_node import GraphNode
+    from auv_common.ros.graph_node import GraphNode
     return GraphNode(name, [], None, namespace=ns, use_sim_time=False, context=c)
 
 
@@ -57,7 +57,7 @@ def _plain(c, name, ns='/'):
 def test_foreign_reader_does_not_make_a_publisher_ready(ctx):
     from nav_msgs.msg import Odometry
     from rclpy.qos import DurabilityPolicy, QoSProfile
-    from auv_dynamics_sim.base_node import LOCKSTEP_PUB_QOS, LOCKSTEP_QOS
+    from auv_common.ros.graph_node import LOCKSTEP_PUB_QOS, LOCKSTEP_QOS
     c, nodes = ctx
     w = _graph_node(c, 'formation_planner', '/auv0')
     nodes.append(w)
@@ -86,7 +86,7 @@ def test_foreign_reader_does_not_make_a_publisher_ready(ctx):
 
 def test_subscriber_matched_just_after_a_publish_gets_it_again(ctx):
     from std_msgs.msg import String
-    from auv_dynamics_sim.base_node import LATE_REPUBLISH_S, LOCKSTEP_PUB_QOS, LOCKSTEP_QOS
+    from auv_common.ros.graph_node import LATE_REPUBLISH_S, LOCKSTEP_PUB_QOS, LOCKSTEP_QOS
     c, nodes = ctx
     w = _graph_node(c, 'writer', '/auv0')
     nodes.append(w)

@@ -11,8 +11,9 @@ setup(
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         ('share/' + package_name, ['package.xml']),
-        ('share/' + package_name + '/config', sorted(glob.glob('../../config/*.yaml'))),
-    ],
+        ('share/' + package_name + '/config', sorted(glob.glob('config/*.yaml'))),
+        ('share/' + package_name + '/launch', sorted(glob.glob('launch/*.launch.py'))),
+            ],
     install_requires=['setuptools'],
     zip_safe=True,
     maintainer='AUV formation team',
@@ -23,7 +24,7 @@ setup(
         'console_scripts': [
             'run_scenario = auv_bringup.runner:main',
             'bench = auv_bringup.bench:main',
-            'make_params = auv_bringup.scenario:main',
+            'make_params = auv_bringup.graph_params:main',
             'recorder = auv_bringup.recorder_node:main',
             'player = auv_bringup.player_node:main',
             'analyze = auv_bringup.analyze:main',

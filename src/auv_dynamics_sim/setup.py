@@ -11,8 +11,8 @@ setup(
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         ('share/' + package_name, ['package.xml']),
-        ('share/' + package_name + '/config', glob.glob('../../config/remus100.yaml')),
-    ],
+        ('share/' + package_name + '/config', sorted(glob.glob('config/*.yaml'))),
+            ],
     install_requires=['setuptools'],
     zip_safe=True,
     maintainer='AUV formation team',
@@ -20,10 +20,13 @@ setup(
     description=open('package.xml').read().split('<description>')[1].split('</description>')[0],
     license='Apache-2.0',
     entry_points={
+        'auv_common.components': [
+            'dynamics_sim = auv_dynamics_sim.dynamics_node:DynamicsNode',
+            'sim_clock = auv_dynamics_sim.sim_clock_node:SimClockNode',
+        ],
         'console_scripts': [
             'dynamics_sim = auv_dynamics_sim.dynamics_node:main',
             'sim_clock = auv_dynamics_sim.sim_clock_node:main',
-            'graph_container = auv_dynamics_sim.base_node:container_main',
         ],
     },
 )

@@ -11,6 +11,7 @@ setup(
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         ('share/' + package_name, ['package.xml']),
+        ('share/' + package_name + '/config', sorted(glob.glob('config/*.yaml'))),
     ],
     install_requires=['setuptools'],
     zip_safe=True,
@@ -19,6 +20,9 @@ setup(
     description=open('package.xml').read().split('<description>')[1].split('</description>')[0],
     license='Apache-2.0',
     entry_points={
+        'auv_common.components': [
+            'lq_controller = auv_lq_controller.controller_node:ControllerNode',
+        ],
         'console_scripts': [
             'lq_controller = auv_lq_controller.controller_node:main',
         ],

@@ -19,6 +19,9 @@ setup(
     description=open('package.xml').read().split('<description>')[1].split('</description>')[0],
     license='Apache-2.0',
     entry_points={
+        'auv_common.components': [
+            'formation_planner = formation_planner.planner_node:PlannerNode',
+        ],
         'console_scripts': [
             'formation_planner = formation_planner.planner_node:main',
         ],

@@ -19,6 +19,9 @@ setup(
     description=open('package.xml').read().split('<description>')[1].split('</description>')[0],
     license='Apache-2.0',
     entry_points={
+        'auv_common.components': [
+            'target_sim = target_sim.target_node:TargetNode',
+        ],
         'console_scripts': [
             'target_sim = target_sim.target_node:main',
         ],

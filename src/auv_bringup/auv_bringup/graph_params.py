@@ -11,22 +11,26 @@ construction. Pure module (no ROS imports).
 
 from __future__ import annotations
 
+import argparse
 import math
+import sys
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 import yaml
 
-from auv_bringup.scenario import Scenario
+from auv_bringup.scenario import Scenario, ScenarioError, load_scenario
 from auv_dynamics_sim import params as dyn_params
-from auv_dynamics_sim.params_spec import ParamSpec
-from auv_dynamics_sim.util import find_config
+from auv_common.core import topics as T
+from auv_common.core.params_spec import ParamSpec, coerce_numbers
+from auv_common.core.util import find_config
 from auv_lq_controller import params as ctrl_params
 from formation_planner import params as plan_params
 from formation_planner.formation import Formation, line_abreast, search_triangle
 from target_sim import params as tgt_params
 
+RECORDER = ('auv_bringup', 'recorder')      # (package, executable) of the recorder
 NODES_PER_VEHICLE = (('auv_dynamics_sim', 'dynamics_sim'),
                      ('auv_lq_controller', 'lq_controller'),
                      ('formation_planner', 'formation_planner'))
@@ -76,7 +80,7 @@ def vehicle_params_path(sc: Scenario) -> Path:
     if p.is_absolute() or p.is_file():
         return p.resolve()
     rel = sc.path.parent / name
-    return rel.resolve() if rel.is_file() else find_config(name)
+    return rel.resolve() if rel.is_file() else find_config(name, 'auv_dynamics_sim')
 
 
 def rated_speed(sc: Scenario) -> float:
@@ -167,7 +171,7 @@ def node_flat_params(sc: Scenario, mode: str = 'lockstep', rtf: float = 1.0) -> 
         'p_detect': s['p_detect'], 'ping_interval_steps': s['ping_interval']}
     out['/sim_clock'] = {**common, 'n_steps': sc.n_steps, 'n_vehicles': n, 'rtf': float(rtf)}
     specs = _specs()
-    return {k: dyn_params.coerce_numbers(specs[k.rsplit('/', 1)[1]], v)
+    return {k: coerce_numbers(specs[k.rsplit('/', 1)[1]], v)
             for k, v in out.items()}
 
 
@@ -181,16 +185,18 @@ def build_configs(sc: Scenario) -> RunConfig:
     """Core configurations of a scenario, through the nodes' own ``params.build``."""
     flat = node_flat_params(sc)
     n = sc.n_vehicles
-    params, _, _, substeps = dyn_params.build(flat['/auv0/dynamics_sim'], '/auv0/dynamics_sim')
-    x0 = np.array([dyn_params.build(flat[f'/auv{i}/dynamics_sim'],
-                                    f'/auv{i}/dynamics_sim')[1] for i in range(n)])
+    dyn = [dyn_params.build(flat[f'/auv{i}/dynamics_sim'], f'/auv{i}/dynamics_sim')
+           for i in range(n)]
+    params, substeps = dyn[0].params, dyn[0].substeps
+    x0 = np.array([d.initial_state for d in dyn])
     ctrls = tuple(ctrl_params.build(flat[f'/auv{i}/lq_controller'], f'/auv{i}/lq_controller')
                   for i in range(n))
     plans = tuple(plan_params.build(flat[f'/auv{i}/formation_planner'],
                                     f'/auv{i}/formation_planner') for i in range(n))
     chans = tuple(plan_params.build_channel(flat[f'/auv{i}/formation_planner'],
                                             f'/auv{i}/formation_planner') for i in range(n))
-    target, sonar, seed, _ = tgt_params.build(flat['/target_sim'], '/target_sim')
+    tgt = tgt_params.build(flat['/target_sim'], '/target_sim')
+    target, sonar, seed = tgt.target, tgt.sonar, tgt.seed
     search, track = formations(sc)
     f = sc.data['formation']
     return RunConfig(
@@ -201,13 +207,31 @@ def build_configs(sc: Scenario) -> RunConfig:
         failures=tuple(dict(x) for x in sc.data['failures']))
 
 
-def lockstep_topics(n: int) -> list[str]:
-    """Topics the recorder must have matched before the clock may publish t_0."""
-    topics = ['/clock', '/target/odom']
-    for i in range(n):
-        topics += [f'/auv{i}/odom', f'/auv{i}/cmd', f'/auv{i}/reference',
-                   f'/auv{i}/sonar/contacts', f'/acomms/auv{i}/state', f'/auv{i}/mode']
-    return topics
+@dataclass(frozen=True)
+class NodeEntry:
+    """One node of the graph as the launchers start it: ``ros2 run <package> <executable>
+    --ros-args -r __ns:=<namespace> -r __node:=<name> --params-file params.yaml``."""
+
+    package: str
+    executable: str
+    namespace: str
+    name: str
+
+    def line(self) -> str:
+        return f'{self.package} {self.executable} {self.namespace} {self.name}'
+
+
+def graph_nodes(n_vehicles: int, record: bool = True) -> list[NodeEntry]:
+    """The node list of the graph, in start order (the clock last: it waits for the
+    others).  ``nodes.txt``, the shell launcher and ``launch/formation.launch.py`` all
+    start exactly this list."""
+    out = [NodeEntry(pkg, exe, f'/auv{i}', exe)
+           for i in range(n_vehicles) for pkg, exe in NODES_PER_VEHICLE]
+    out.append(NodeEntry('target_sim', 'target_sim', '/', 'target_sim'))
+    if record:
+        out.append(NodeEntry(RECORDER[0], RECORDER[1], '/', 'recorder'))
+    out.append(NodeEntry('auv_dynamics_sim', 'sim_clock', '/', 'sim_clock'))
+    return out
 
 
 def write_params(sc: Scenario, out: Path, mode: str = 'lockstep', rtf: float = 1.0,
@@ -227,25 +251,50 @@ def write_params(sc: Scenario, out: Path, mode: str = 'lockstep', rtf: float = 1
         doc['/recorder'] = {'ros__parameters': {
             'output': str((out / 'bag').resolve()), 'use_sim_time': True, 'seed': sc.seed,
             'config_files': [str(sc.path.resolve()), str(vehicle_params_path(sc))],
-            'ready_topics': lockstep_topics(sc.n_vehicles),
+            'ready_topics': T.lockstep_topics(sc.n_vehicles),
             # lockstep: the bag must hold every step of the per-step topics (the launcher
             # waits for the recorder's 'complete' line before it stops the graph)
             'dt': float(sc.dt) if mode == 'lockstep' else 0.0,
-            'complete_topics': [t for t in lockstep_topics(sc.n_vehicles)
-                                if not t.endswith('/mode')]}}
+            'complete_topics': T.per_step_topics(sc.n_vehicles)}}
         doc['/sim_clock']['ros__parameters']['extra_ready'] = ['/recorder']
     header = (f'# ROS 2 parameters of {sc.name} ({sc.path}), {sc.n_vehicles} vehicles, '
               f'{mode}; generated by make_params\n')
     p = out / 'params.yaml'
     p.write_text(header + yaml.safe_dump(doc, sort_keys=False, default_flow_style=None,
                                          width=99))
-    lines = []
-    for i in range(sc.n_vehicles):
-        for pkg, exe in NODES_PER_VEHICLE:
-            lines.append(f'{pkg} {exe} /auv{i} {exe}')
-    lines.append('target_sim target_sim / target_sim')
-    if record:
-        lines.append('auv_bringup recorder / recorder')
-    lines.append('auv_dynamics_sim sim_clock / sim_clock')
+    lines = [e.line() for e in graph_nodes(sc.n_vehicles, record)]
     (out / 'nodes.txt').write_text('\n'.join(lines) + '\n')
     return p
+
+
+def main(argv=None) -> int:
+    """``make_params``: write the ROS 2 parameter file and node list of a scenario."""
+    ap = argparse.ArgumentParser(
+        prog='make_params',
+        description='Validate a scenario and write DIR/params.yaml (ROS 2 params file) '
+                    'and DIR/nodes.txt (one node per line: pkg exe namespace name).')
+    ap.add_argument('scenario', nargs='?', default='scenario1',
+                    help='scenario name (scenario1..3) or YAML path (default: scenario1)')
+    ap.add_argument('--vehicles', type=int, default=None, help='number of vehicles')
+    ap.add_argument('--duration', type=float, default=None, help='sim duration (s)')
+    ap.add_argument('--mode', choices=('lockstep', 'realtime'), default='lockstep')
+    ap.add_argument('--rtf', type=float, default=1.0, help='real-time factor (realtime)')
+    ap.add_argument('--out', required=True, help='output folder')
+    ap.add_argument('--no-record', action='store_true', help='no recorder node')
+    args = ap.parse_args(argv)
+    try:
+        if args.vehicles is not None and args.vehicles < 1:
+            raise ScenarioError(f'--vehicles: expected an integer >= 1, found {args.vehicles}')
+        if args.rtf <= 0:
+            raise ScenarioError(f'--rtf: expected a positive number, found {args.rtf}')
+        sc = load_scenario(args.scenario, n_vehicles=args.vehicles, duration=args.duration)
+        write_params(sc, Path(args.out), mode=args.mode, rtf=args.rtf,
+                     record=not args.no_record)
+    except (ScenarioError, ValueError, FileNotFoundError) as exc:
+        print(f'make_params: {exc}', file=sys.stderr)
+        return 2
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

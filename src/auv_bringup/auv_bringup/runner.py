@@ -66,6 +66,146 @@ class RunResult:
         return float(sim / self.wall_time_s) if self.wall_time_s > 0 else float('inf')
 
 
+class _Run:
+    """The state of one monolithic run: the core objects of every vehicle, the target, the
+    acoustic channels, and the histories being filled (one row per step)."""
+
+    def __init__(self, sc: Scenario, wire: bool):
+        from auv_bringup.graph_params import build_configs
+        from auv_lq_controller.lq import LQTracker
+        from formation_planner.acomms import AcousticChannel
+        from formation_planner.planner import FormationPlanner
+        from target_sim.motion import TargetModel
+        from target_sim.sonar import SonarModel
+        self.sc = sc
+        self.cfg = cfg = build_configs(sc)
+        self.n_veh = nv = sc.n_vehicles
+        self.n = n = sc.n_steps
+        self.dt = sc.dt
+        self.x = [np.array(x0, dtype=float) for x0 in cfg.initial_states]
+        self.target = TargetModel(cfg.target)
+        self.sonar = SonarModel(cfg.sonar, cfg.seed)
+        self.new_planner = lambda i: FormationPlanner(cfg.planners[i], i)
+        self.planners = [self.new_planner(i) for i in range(nv)]
+        self.trackers = [LQTracker(cfg.controllers[i], cfg.vehicle_params) for i in range(nv)]
+        self.channels = [AcousticChannel(cfg.channels[i], i) for i in range(nv)]
+        self.T = np.zeros(n)
+        self.X = np.zeros((n, nv, 6))
+        self.TAU = np.zeros((n, nv, 2))
+        self.XREF = np.zeros((n, nv, 6))
+        self.TGT = np.zeros((n, 4))
+        self.MODE = np.zeros((n, nv), dtype=np.int8)
+        self.LEAD = np.zeros(n, dtype=np.int16)
+        self.LEADS = np.full((n, nv), -1, dtype=np.int16)
+        self.ALIVE = np.ones((n, nv), dtype=bool)
+        self.SLOT = np.zeros((n, nv, 2))
+        self.TEST = np.full((n, nv, 2), np.nan)
+        self.TSTD = np.full((n, nv), np.nan)
+        self.gains = [[] for _ in range(nv)]
+        self.events = []
+        self.heard: dict = {}
+        self.W = None
+        if wire:
+            from formation_planner.conversions import GraphWire
+            self.W = GraphWire()
+
+    def step(self, k: int) -> None:
+        """Step k: sonar, planners, controllers for every vehicle, then the integration."""
+        t = k * self.dt
+        xt, yt, psit, vt = self.target.state
+        self.T[k] = t
+        self.TGT[k] = (xt, yt, psit, vt)
+        sent = {}
+        for i in range(self.n_veh):
+            if self._vehicle_up(k, t, i):
+                sent[i] = self._vehicle_step(k, t, i, xt, yt)
+        up = np.nonzero(self.ALIVE[k])[0]
+        self.LEAD[k] = self.LEADS[k, up[0]] if len(up) else (self.LEAD[k - 1] if k else 0)
+        self._integrate(k, t)
+        # what the others receive at step k+1: each packet as it leaves the wire, once
+        W = self.W
+        self.heard = {j: W.peer(m) for j, m in sent.items()} if W else sent
+
+    def _vehicle_up(self, k: int, t: float, i: int) -> bool:
+        """Is vehicle i up at step k?  A down one keeps its last row; a vehicle back from a
+        failure restarts its planner and receiver."""
+        up = _failure_of(self.cfg.failures, i, t) is None
+        self.ALIVE[k, i] = up
+        if not up:
+            if k == 0 or self.ALIVE[k - 1, i]:
+                self.events.append((t, i, 'vehicle down: planner and controller stopped'))
+            self.X[k, i] = self.x[i]
+            self.XREF[k, i] = self.XREF[k - 1, i] if k else self.x[i]
+            self.MODE[k, i] = self.MODE[k - 1, i] if k else 0
+            self.SLOT[k, i] = self.SLOT[k - 1, i] if k else 0.0
+        elif k > 0 and not self.ALIVE[k - 1, i]:
+            self.planners[i] = self.new_planner(i)
+            self.channels[i].reset()
+            self.events.append((t, i, 'vehicle back: planner restarted, controller resumed'))
+        return up
+
+    def _vehicle_step(self, k: int, t: float, i: int, xt: float, yt: float):
+        """Sonar, planner and controller of vehicle i (what its nodes do at step k)."""
+        W = self.W
+        xi = self.x[i]
+        xw = W.state(xi) if W else xi           # /auvN/odom as the nodes decode it
+        contacts = self.sonar.measure(k, t, i, xw[3], xw[4], xw[5], xt, yt)
+        if W:
+            contacts = W.contacts(contacts, t)      # /auvN/sonar/contacts
+        raw = {j: m for j, m in self.heard.items() if j != i}
+        peers = self.channels[i].receive(k, t, (xw[3], xw[4]), raw)
+        out = self.planners[i].step(t, xw, contacts, peers)
+        tr = self.trackers[i]
+        tau = tr.step(t, xw, W.reference(out.x_ref) if W else out.x_ref)
+        if tr.last_relinearized:
+            self.gains[i].append((t, np.array(tr.K), np.array(tr.x_lin)))
+        self.events += [(t, i, e) for e in out.events]
+        self._record(k, i, xi, tau, out)
+        return out.broadcast
+
+    def _record(self, k: int, i: int, xi, tau, out) -> None:
+        self.X[k, i] = xi
+        self.TAU[k, i] = tau
+        self.XREF[k, i] = out.x_ref
+        self.MODE[k, i] = 1 if out.mode == 'track' else 0
+        self.LEADS[k, i] = out.lead_index
+        self.SLOT[k, i] = out.slot_offset
+        if out.target is not None:
+            self.TEST[k, i] = (out.target.x, out.target.y)
+            std = out.target.position_std
+            if std is not None:
+                self.TSTD[k, i] = std
+
+    def _integrate(self, k: int, t: float) -> None:
+        from auv_dynamics_sim.model import rk4_step
+        params, sub = self.cfg.vehicle_params, self.cfg.substeps
+        for i in range(self.n_veh):
+            if self.ALIVE[k, i]:
+                self.x[i] = rk4_step(self.x[i], self.TAU[k, i], self.dt, params, sub)
+            elif _failure_of(self.cfg.failures, i, t)['motion'] == 'drift':
+                self.x[i] = rk4_step(self.x[i], _ZERO_TAU, self.dt, params, sub)
+        self.target.step(self.dt)
+
+    def result(self, wall: float) -> RunResult:
+        cfg = self.cfg
+        links = {}
+        for ch in self.channels:
+            links.update(ch.counters())
+        h = Histories(t=self.T, x=self.X, tau=self.TAU, x_ref=self.XREF, target=self.TGT,
+                      mode=self.MODE, lead=self.LEAD, L=cfg.L, W=cfg.W,
+                      thrust_max=cfg.vehicle_params.thrust_max,
+                      rudder_max=cfg.vehicle_params.rudder_max, track_slots=cfg.track_slots,
+                      alive=self.ALIVE)
+        return RunResult(scenario=self.sc, histories=h, x_final=np.array(self.x),
+                         n_relin=np.array([tr.n_relin for tr in self.trackers]),
+                         gains=self.gains, events=self.events, wall_time_s=wall,
+                         leads=self.LEADS, target_est=self.TEST, target_std=self.TSTD,
+                         links=links, slot_offset=self.SLOT)
+
+
+_ZERO_TAU = np.zeros(2)
+
+
 def run(sc: Scenario, progress: bool = False, wire: bool = True) -> RunResult:
     """Run a scenario with the core modules only. Deterministic for a given scenario.
 
@@ -82,123 +222,18 @@ def run(sc: Scenario, progress: bool = False, wire: bool = True) -> RunResult:
         so this is what makes the graph match the runner to 1e-6 m. False: feed the core
         the unrounded floats.
     """
-    from auv_bringup.graph_params import build_configs
-    from auv_dynamics_sim.model import rk4_step
-    from auv_lq_controller.lq import LQTracker
-    from formation_planner.acomms import AcousticChannel
-    from formation_planner.planner import FormationPlanner
-    from target_sim.motion import TargetModel
-    from target_sim.sonar import SonarModel
-
-    cfg = build_configs(sc)
-    n_veh = sc.n_vehicles
-    n = sc.n_steps
-    dt = sc.dt
-    params = cfg.vehicle_params
-    x = [np.array(x0, dtype=float) for x0 in cfg.initial_states]
-    target = TargetModel(cfg.target)
-    sonar = SonarModel(cfg.sonar, cfg.seed)
-    planners = [FormationPlanner(cfg.planners[i], i) for i in range(n_veh)]
-    trackers = [LQTracker(cfg.controllers[i], params) for i in range(n_veh)]
-    channels = [AcousticChannel(cfg.channels[i], i) for i in range(n_veh)]
-    failures = cfg.failures
-
-    T = np.zeros(n)
-    X = np.zeros((n, n_veh, 6))
-    TAU = np.zeros((n, n_veh, 2))
-    XREF = np.zeros((n, n_veh, 6))
-    TGT = np.zeros((n, 4))
-    MODE = np.zeros((n, n_veh), dtype=np.int8)
-    LEAD = np.zeros(n, dtype=np.int16)
-    LEADS = np.full((n, n_veh), -1, dtype=np.int16)
-    ALIVE = np.ones((n, n_veh), dtype=bool)
-    SLOT = np.zeros((n, n_veh, 2))
-    TEST = np.full((n, n_veh, 2), np.nan)
-    TSTD = np.full((n, n_veh), np.nan)
-    zero_tau = np.zeros(2)
-    gains = [[] for _ in range(n_veh)]
-    events = []
-    heard: dict = {}
-    W = None
-    if wire:
-        from formation_planner.conversions import GraphWire
-        W = GraphWire()
+    r = _Run(sc, wire)
     wall0 = time.perf_counter()
     last_print = wall0
-    for k in range(n):
-        t = k * dt
-        xt, yt, psit, vt = target.state
-        T[k] = t
-        TGT[k] = (xt, yt, psit, vt)
-        sent = {}
-        for i in range(n_veh):
-            xi = x[i]
-            up = _failure_of(failures, i, t) is None
-            ALIVE[k, i] = up
-            if not up:
-                if k == 0 or ALIVE[k - 1, i]:
-                    events.append((t, i, 'vehicle down: planner and controller stopped'))
-                X[k, i] = xi
-                XREF[k, i] = XREF[k - 1, i] if k else xi
-                MODE[k, i] = MODE[k - 1, i] if k else 0
-                SLOT[k, i] = SLOT[k - 1, i] if k else 0.0
-                continue
-            if k > 0 and not ALIVE[k - 1, i]:
-                planners[i] = FormationPlanner(cfg.planners[i], i)
-                channels[i].reset()
-                events.append((t, i, 'vehicle back: planner restarted, controller resumed'))
-            xw = W.state(xi) if W else xi           # /auvN/odom as the nodes decode it
-            contacts = sonar.measure(k, t, i, xw[3], xw[4], xw[5], xt, yt)
-            if W:
-                contacts = W.contacts(contacts, t)      # /auvN/sonar/contacts
-            raw = {j: m for j, m in heard.items() if j != i}
-            peers = channels[i].receive(k, t, (xw[3], xw[4]), raw)
-            out = planners[i].step(t, xw, contacts, peers)
-            sent[i] = out.broadcast
-            tau = trackers[i].step(t, xw, W.reference(out.x_ref) if W else out.x_ref)
-            if trackers[i].last_relinearized:
-                gains[i].append((t, np.array(trackers[i].K), np.array(trackers[i].x_lin)))
-            for e in out.events:
-                events.append((t, i, e))
-            X[k, i] = xi
-            TAU[k, i] = tau
-            XREF[k, i] = out.x_ref
-            MODE[k, i] = 1 if out.mode == 'track' else 0
-            LEADS[k, i] = out.lead_index
-            SLOT[k, i] = out.slot_offset
-            if out.target is not None:
-                TEST[k, i] = (out.target.x, out.target.y)
-                std = out.target.position_std
-                if std is not None:
-                    TSTD[k, i] = std
-        up = np.nonzero(ALIVE[k])[0]
-        LEAD[k] = LEADS[k, up[0]] if len(up) else (LEAD[k - 1] if k else 0)
-        for i in range(n_veh):
-            if ALIVE[k, i]:
-                x[i] = rk4_step(x[i], TAU[k, i], dt, params, cfg.substeps)
-            elif _failure_of(failures, i, t)['motion'] == 'drift':
-                x[i] = rk4_step(x[i], zero_tau, dt, params, cfg.substeps)
-        target.step(dt)
-        # what the others receive at step k+1: each packet as it leaves the wire, once
-        heard = {j: W.peer(m) for j, m in sent.items()} if W else sent
+    for k in range(r.n):
+        r.step(k)
         if progress and time.perf_counter() - last_print > 2.0:
             last_print = time.perf_counter()
-            rtf = (t + dt) / (last_print - wall0)
-            print(f'[run_scenario] t = {t + dt:7.1f} / {n * dt:.1f} s  '
-                  f'({100.0 * (k + 1) / n:5.1f} %)  real-time factor {rtf:7.1f}',
-                  file=sys.stderr, flush=True)
-    wall = time.perf_counter() - wall0
-    links = {}
-    for ch in channels:
-        links.update(ch.counters())
-    h = Histories(t=T, x=X, tau=TAU, x_ref=XREF, target=TGT, mode=MODE, lead=LEAD,
-                  L=cfg.L, W=cfg.W, thrust_max=params.thrust_max,
-                  rudder_max=params.rudder_max, track_slots=cfg.track_slots,
-                  alive=ALIVE)
-    return RunResult(scenario=sc, histories=h, x_final=np.array(x),
-                     n_relin=np.array([tr.n_relin for tr in trackers]), gains=gains,
-                     events=events, wall_time_s=wall, leads=LEADS, target_est=TEST,
-                     target_std=TSTD, links=links, slot_offset=SLOT)
+            t = (k + 1) * r.dt
+            print(f'[run_scenario] t = {t:7.1f} / {r.n * r.dt:.1f} s  '
+                  f'({100.0 * (k + 1) / r.n:5.1f} %)  real-time factor '
+                  f'{t / (last_print - wall0):7.1f}', file=sys.stderr, flush=True)
+    return r.result(time.perf_counter() - wall0)
 
 
 def _failure_of(failures, i: int, t: float):

@@ -1,28 +1,27 @@
-"""Scenario files: load, validate, scale to N vehicles, and turn into node parameters.
+"""Scenario files: load, validate and scale to N vehicles (pure, no ROS).
 
-A scenario is a YAML file in ``config/`` (``scenario1.yaml`` ... ``scenario3.yaml``,
-``table4_1.yaml`` is a different, single-vehicle study). Every key is checked against
-:data:`SCHEMA`; an error names the file, the key, what was expected and what was found,
-in one line (``ScenarioError``, a ``ValueError``).
+A scenario is a YAML file; the shipped ones are installed to ``share/auv_bringup/config``
+(``scenario1.yaml`` ... ``scenario3.yaml``, ``lossy_links.yaml``; source in
+``src/auv_bringup/config``).  Every key is checked against :data:`SCHEMA`; an error names
+the file, the key, what was expected and what was found, in one line (``ScenarioError``,
+a ``ValueError``).
 
 The same :class:`Scenario` feeds the monolithic runner (``auv_bringup.runner``) and, via
-:func:`node_params`, the ROS 2 parameter file of the node graph, so both run on the same
-numbers.  This module is pure (no ROS imports).
+:mod:`auv_bringup.graph_params`, the ROS 2 parameter file of the node graph, so both run
+on the same numbers.
 """
 
 from __future__ import annotations
 
-import argparse
 import copy
 import math
-import sys
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import yaml
 
-from auv_dynamics_sim.util import find_config
+from auv_common.core.util import find_config
 from auv_lq_controller.lq import PRINTED_K
 
 REQUIRED = object()
@@ -280,10 +279,10 @@ def resolve_scenario_path(name_or_path) -> Path:
     if p.parent != Path('.') and not p.exists():
         raise ScenarioError(f'{p}: scenario file not found')
     try:
-        return find_config(name)
+        return find_config(name, 'auv_bringup')
     except FileNotFoundError:
-        shipped = sorted(x.stem for x in find_config('scenario1.yaml').parent.glob('*.yaml')
-                         if x.stem != 'remus100')
+        shipped = sorted(x.stem for x in
+                         find_config('scenario1.yaml', 'auv_bringup').parent.glob('*.yaml'))
         raise ScenarioError(
             f'{name_or_path}: unknown scenario; expected a file path or one of '
             f'{", ".join(shipped)}') from None
@@ -481,37 +480,3 @@ def _merge(base, over):
         else:
             out[k] = copy.deepcopy(v)
     return out
-
-
-def main(argv=None) -> int:
-    """``make_params``: write the ROS 2 parameter file and node list of a scenario."""
-    ap = argparse.ArgumentParser(
-        prog='make_params',
-        description='Validate a scenario and write DIR/params.yaml (ROS 2 params file) '
-                    'and DIR/nodes.txt (one node per line: pkg exe namespace name).')
-    ap.add_argument('scenario', nargs='?', default='scenario1',
-                    help='scenario name (scenario1..3) or YAML path (default: scenario1)')
-    ap.add_argument('--vehicles', type=int, default=None, help='number of vehicles')
-    ap.add_argument('--duration', type=float, default=None, help='sim duration (s)')
-    ap.add_argument('--mode', choices=('lockstep', 'realtime'), default='lockstep')
-    ap.add_argument('--rtf', type=float, default=1.0, help='real-time factor (realtime)')
-    ap.add_argument('--out', required=True, help='output folder')
-    ap.add_argument('--no-record', action='store_true', help='no recorder node')
-    args = ap.parse_args(argv)
-    try:
-        if args.vehicles is not None and args.vehicles < 1:
-            raise ScenarioError(f'--vehicles: expected an integer >= 1, found {args.vehicles}')
-        if args.rtf <= 0:
-            raise ScenarioError(f'--rtf: expected a positive number, found {args.rtf}')
-        sc = load_scenario(args.scenario, n_vehicles=args.vehicles, duration=args.duration)
-        from auv_bringup.graph_params import write_params
-        write_params(sc, Path(args.out), mode=args.mode, rtf=args.rtf,
-                     record=not args.no_record)
-    except (ScenarioError, ValueError, FileNotFoundError) as exc:
-        print(f'make_params: {exc}', file=sys.stderr)
-        return 2
-    return 0
-
-
-if __name__ == '__main__':
-    sys.exit(main())

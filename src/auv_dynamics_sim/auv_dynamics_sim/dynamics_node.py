@@ -23,10 +23,13 @@ from nav_msgs.msg import Odometry
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 
+from auv_common.core import topics as T
+from auv_common.core.codecs import OdomCodec, raw_cmd, raw_step
+from auv_common.core.lockstep import REJECTED
+from auv_common.ros.graph_node import GraphNode
+from auv_common.ros.main import main_for
+from auv_common.ros.qos import LOCKSTEP_PUB_QOS, LOCKSTEP_QOS
 from auv_dynamics_sim import params as P
-from auv_dynamics_sim.base_node import (LOCKSTEP_PUB_QOS, LOCKSTEP_QOS, REJECTED, GraphNode,
-                                        main_for)
-from auv_dynamics_sim.conversions import OdomCodec, raw_cmd, raw_step
 from auv_dynamics_sim.model import rk4_step
 
 
@@ -35,29 +38,25 @@ class DynamicsNode(GraphNode):
 
     def __init__(self, namespace: str | None = None, node_name: str = 'dynamics_sim'):
         super().__init__(node_name, P.SPECS, P.build, namespace=namespace)
-        self.params, x0, _dt, self.substeps = self.config
-        self.index = int(self.flat['index'])
-        self.x = x0.copy()
+        cfg = self.config
+        self.params, self.substeps = cfg.params, cfg.substeps
+        self.index = i = int(self.flat['index'])
+        self.x = cfg.initial_state.copy()
         self.k_next = 0                 # next step to publish
         self.clock_k = -1               # latest step announced by /clock
-        self.cmds: dict[int, tuple] = {}
-        self.tau_held = (0.0, 0.0)
-        self.k_cmd = -1                 # stamp (step) of the latest command
-        self._odom = OdomCodec('map', f'auv{self.index}/base_link')
+        self.inbox.add('cmd', initial=(0.0, 0.0))   # a rejected first command: zero input
+        self.tau_held = (0.0, 0.0)      # realtime: the latest good command
+        self.k_cmd = -1                 # realtime: stamp (step) of the latest command
+        self._odom = OdomCodec('map', f'auv{i}/base_link')
         self.pub_odom = self.create_publisher(Odometry, 'odom', LOCKSTEP_PUB_QOS)
         self.sub_cmd = self.create_subscription(JointState, 'cmd', self.on_cmd, LOCKSTEP_QOS,
                                                 raw=True)
-        # odom -> lq_controller, formation_planner, target_sim (+ sim_clock, lockstep);
-        # cmd <- lq_controller
-        ns = self.get_namespace().rstrip('/')
-        self.expect(self.pub_odom, consumers=[f'{ns}/lq_controller', f'{ns}/formation_planner',
-                                              '/target_sim'] + ([] if self.realtime
-                                                                else ['/sim_clock']))
+        self.expect(self.pub_odom, consumers=T.consumers('odom', i, lockstep=not self.realtime))
         self.expect(self.sub_cmd, 1)
-        self.cmd_topic = f'{ns}/cmd'
+        self.cmd_topic = T.topic('cmd', i)
         self._late = self.republish_to_late(self.pub_odom)
         if not self.realtime:
-            self.sub_clock = self.create_subscription(Clock, '/clock', self.on_clock,
+            self.sub_clock = self.create_subscription(Clock, T.topic('clock'), self.on_clock,
                                                       LOCKSTEP_QOS, raw=True)
             self.expect(self.sub_clock, 1)
         self.announce_when_ready()
@@ -79,24 +78,16 @@ class DynamicsNode(GraphNode):
                 self.k_cmd = k
                 self.tau_held = tau
             return
-        if tau is REJECTED:
-            self.cmds.setdefault(k, REJECTED)       # never replaces a good command
-        else:
-            self.cmds[k] = tau
+        self.inbox.put('cmd', k, tau)
         self._advance()
 
     def _advance(self) -> None:
         while self.k_next <= self.clock_k:
             k = self.k_next
             if k > 0:
-                tau = self.cmds.pop(k - 1, None)
-                if tau is None:
+                if not self.inbox.usable('cmd', k - 1):
                     return
-                if tau is REJECTED:
-                    tau = self.tau_held
-                    self.n_held += 1
-                else:
-                    self.tau_held = tau
+                tau = self.inbox.take('cmd', k - 1)
                 self.x = rk4_step(self.x, tau, self.dt, self.params, self.substeps)
             self._publish(k)
 
@@ -111,8 +102,8 @@ class DynamicsNode(GraphNode):
         out = []
         if self.clock_k < k:
             out.append(f'/clock >= {self.t_of(k):.3f} s')
-        if k > 0 and (k - 1) not in self.cmds:
-            out.append(f'{self.get_namespace()}/cmd @ {self.t_of(k - 1):.3f} s')
+        if k > 0 and not self.inbox.has('cmd', k - 1):
+            out.append(f'{self.cmd_topic} @ {self.t_of(k - 1):.3f} s')
         return out
 
     # ---- realtime ----------------------------------------------------------------------
@@ -123,12 +114,13 @@ class DynamicsNode(GraphNode):
                 if self.k_cmd < kn - 1:
                     self.n_stale += 1
                 if self.k_cmd < 0:
-                    self.n_held += 1
+                    self.n_held_realtime += 1
                 self.x = rk4_step(self.x, self.tau_held, self.dt, self.params, self.substeps)
             self._publish(kn)
 
     def diag_values(self) -> list[tuple[str, str]]:
-        return [('buffered_cmds', str(len(self.cmds))), ('clock_step', str(self.clock_k))]
+        return [('buffered_cmds', str(self.inbox.buffered('cmd'))),
+                ('clock_step', str(self.clock_k))]
 
 
 def main(args=None) -> int:

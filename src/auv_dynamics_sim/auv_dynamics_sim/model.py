@@ -57,7 +57,7 @@ from typing import Any, Mapping, Sequence
 import numpy as np
 import yaml
 
-from auv_dynamics_sim.util import find_config
+from auv_common.core.util import find_config
 
 PROFILES = ('seed', 'coupled')
 FINS = ('code', 'table')
@@ -317,7 +317,7 @@ def load_params(path: str | Path | None = None, profile: str | None = 'seed',
     path : str or Path, optional
         YAML file with one key per :class:`RemusParams` field (a plain mapping, or a ROS 2
         params file ``{'/**': {'ros__parameters': {...}}}``).  None: the shipped
-        ``config/remus100.yaml`` (found by :func:`auv_dynamics_sim.util.find_config`).
+        ``config/remus100.yaml`` (found by :func:`auv_common.core.util.find_config`).
     profile : {'seed', 'coupled'} or None
         Dynamics profile; None takes the file's ``profile`` key.
     fins : {'code', 'table'} or None
@@ -336,7 +336,7 @@ def load_params(path: str | Path | None = None, profile: str | None = 'seed',
     FileNotFoundError
         When the file does not exist.
     """
-    p = Path(path) if path is not None else find_config(CONFIG_NAME)
+    p = Path(path) if path is not None else find_config(CONFIG_NAME, 'auv_dynamics_sim')
     with open(p, encoding='utf-8') as fh:
         try:
             data = yaml.safe_load(fh)

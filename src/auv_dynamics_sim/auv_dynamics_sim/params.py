@@ -30,28 +30,14 @@ the namespace ``/auvN``.
 
 from __future__ import annotations
 
-from typing import Sequence
+from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
-from auv_dynamics_sim.params_spec import ParamSpec, validate_flat
+from auv_common.core.params_spec import (INDEX_SPEC, MODES, TIME_SPECS, ParamSpec,
+                                         validate_flat)
 
-MODES = ('lockstep', 'realtime')
-
-# ---------------------------------------------------------------------------------------
-# pieces shared by the nodes of every package
-
-INDEX_SPEC = ParamSpec('index', None, 'vehicle index N (the node runs in namespace /auvN)',
-                       type='integer', min=0, max=999)
-TIME_SPECS = [
-    ParamSpec('dt', 0.1, 'fixed step t_k = k dt (scenario time.dt)', 's', min=1e-6,
-              max=10.0),
-    ParamSpec('mode', 'lockstep', 'time mode: lockstep (input-complete barrier) or '
-              'realtime (clock paced by the wall clock, inputs held)', choices=MODES),
-    ParamSpec('wait_for_consumers', True, 'start-up: wait until the graph nodes that read '
-              'this node\'s lockstep outputs are matched, by name; false: any matched reader '
-              'will do (a node run on its own, fed by the player)'),
-]
 VEHICLE_SPECS = [
     ParamSpec('params_file', '', "vehicle parameter YAML (RemusParams keys); '' = the "
               'shipped config/remus100.yaml'),
@@ -105,8 +91,48 @@ def vehicle_params(flat: dict):
                          f'{path!r} ({exc.strerror or exc})') from None
 
 
-def build(flat: dict, source: str = 'dynamics_sim'):
-    """Flat dict -> ``(RemusParams, initial_state (6,), dt, substeps)``.
+@dataclass(frozen=True, eq=False)
+class DynamicsConfig:
+    """What a dynamics node (and the runner, per vehicle) is built from.
+
+    Attributes
+    ----------
+    params : RemusParams
+        The vehicle model.
+    initial_state : numpy.ndarray (6,)
+        ``[u, v, r, X, Y, psi]`` at t = 0 (read-only).
+    dt : float
+        s, step.
+    substeps : int
+        RK4 sub-steps per step.
+    """
+
+    params: Any
+    initial_state: np.ndarray
+    dt: float
+    substeps: int
+
+
+@dataclass(frozen=True)
+class ClockConfig:
+    """The sim clock's settings (every :data:`CLOCK_SPECS` key, validated)."""
+
+    dt: float
+    n_steps: int
+    n_vehicles: int
+    mode: str
+    rtf: float
+    start_timeout: float
+    barrier_timeout: float
+    vehicle_timeout: float
+    extra_ready: tuple
+    progress_period: float
+    linger: float
+    wait_for_consumers: bool = True
+
+
+def build(flat: dict, source: str = 'dynamics_sim') -> DynamicsConfig:
+    """Flat dict -> :class:`DynamicsConfig`.
 
     ``flat`` is validated against :data:`SPECS` first (defaults filled in).
 
@@ -122,44 +148,11 @@ def build(flat: dict, source: str = 'dynamics_sim'):
         raise ValueError(f'{source}: {exc}') from None
     x0 = np.array(v['initial_state'], dtype=float)
     x0.setflags(write=False)
-    return params, x0, float(v['dt']), int(v['substeps'])
+    return DynamicsConfig(params, x0, float(v['dt']), int(v['substeps']))
 
 
-def build_clock(flat: dict, source: str = 'sim_clock') -> dict:
-    """Flat dict -> validated clock settings (a dict with every :data:`CLOCK_SPECS` key)."""
-    return validate_flat(CLOCK_SPECS, flat, source)
-
-
-def flat_pairs(values: Sequence[float], name: str) -> tuple:
-    """Flat ``[a0, b0, a1, b1, ...]`` -> ``((a0, b0), (a1, b1), ...)``.
-
-    Raises ValueError naming ``name`` when the length is odd.
-    """
-    vals = [float(v) for v in values]
-    if len(vals) % 2:
-        raise ValueError(f'parameter {name}: expected an even number of values (pairs), '
-                         f'found {len(vals)}')
-    return tuple((vals[i], vals[i + 1]) for i in range(0, len(vals), 2))
-
-
-def coerce_numbers(specs: Sequence[ParamSpec], flat: dict) -> dict:
-    """For generators of params files: ints -> floats where the spec is a double (array).
-
-    YAML ``2`` for a double parameter would be rejected by rclpy (and by
-    :func:`validate_flat`); a generator calls this before writing.  Other values are
-    left alone (a string stays a string and fails validation later).
-    """
-    by_name = {s.name: s for s in specs}
-    out = dict(flat)
-    for k, val in flat.items():
-        s = by_name.get(k)
-        if s is None:
-            continue
-        if s.type == 'double' and isinstance(val, int) and not isinstance(val, bool):
-            out[k] = float(val)
-        elif s.type == 'double_array' and isinstance(val, (list, tuple)) and all(
-                isinstance(e, (int, float)) and not isinstance(e, bool) for e in val):
-            out[k] = [float(e) for e in val]
-        elif hasattr(val, 'tolist'):
-            out[k] = val.tolist()
-    return out
+def build_clock(flat: dict, source: str = 'sim_clock') -> ClockConfig:
+    """Flat dict -> validated :class:`ClockConfig`."""
+    v = validate_flat(CLOCK_SPECS, flat, source)
+    return ClockConfig(**{k: (tuple(val) if isinstance(val, (list, tuple)) else val)
+                          for k, val in v.items()})

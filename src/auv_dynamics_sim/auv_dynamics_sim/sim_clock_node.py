@@ -41,30 +41,22 @@ Progress: a line on stdout every ``progress_period`` wall seconds::
 
 from __future__ import annotations
 
+import json
 import time
 
+from nav_msgs.msg import Odometry
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 
+from auv_common.core import topics as T
+from auv_common.core.barrier import Action, Barrier
+from auv_common.core.codecs import encode_clock, raw_cmd, raw_step
+from auv_common.core.topics import expected_nodes  # noqa: F401 (the graph's node list)
+from auv_common.ros.graph_node import ALIVE_TOPIC, READY_TOPIC, STATUS_TOPIC, GraphNode
+from auv_common.ros.main import main_for
+from auv_common.ros.qos import LATCHED_QOS, LOCKSTEP_PUB_QOS, LOCKSTEP_QOS, READY_READER_QOS
 from auv_dynamics_sim import params as P
-import json
-
-from nav_msgs.msg import Odometry
-
-from auv_dynamics_sim.base_node import (ALIVE_TOPIC, LATCHED_QOS, LOCKSTEP_PUB_QOS,
-                                        LOCKSTEP_QOS,
-                                        READY_READER_QOS, READY_TOPIC, STATUS_TOPIC,
-                                        GraphNode, main_for)
-from auv_dynamics_sim.conversions import encode_clock, raw_cmd, raw_step
-
-PER_VEHICLE = ('dynamics_sim', 'lq_controller', 'formation_planner')
-
-
-def expected_nodes(n_vehicles: int, extra: tuple = ()) -> list[str]:
-    """Fully qualified names that must be on /sim/ready before t_0."""
-    names = [f'/auv{i}/{n}' for i in range(n_vehicles) for n in PER_VEHICLE]
-    return names + ['/target_sim'] + [e for e in extra if e]
 
 
 class SimClockNode(GraphNode):
@@ -76,55 +68,47 @@ class SimClockNode(GraphNode):
         super().__init__(node_name, P.CLOCK_SPECS, P.build_clock, namespace=namespace,
                          use_sim_time=False)
         c = self.config
-        self.n_steps = int(c['n_steps'])
-        self.n_veh = int(c['n_vehicles'])
-        self.rtf = float(c['rtf'])
-        self.expected = expected_nodes(self.n_veh, tuple(c['extra_ready']))
+        self.n_steps, self.n_veh, self.rtf = c.n_steps, c.n_vehicles, c.rtf
+        self.expected = expected_nodes(self.n_veh, tuple(c.extra_ready))
         self.ready: set[str] = set()
-        self.k = -1                     # last published step
-        self.pending: dict[int, set] = {}
+        self.barrier = Barrier(self.n_veh, c.vehicle_timeout, c.barrier_timeout, self.dt)
         self.late_cmds = 0
         self.t_start = None
-        self.t_last_progress = 0.0
-        self.t_step = time.monotonic()  # wall time the current step was published
         self.running = False
         self.finished_run = False
-        self.pub_clock = self.create_publisher(Clock, '/clock', LOCKSTEP_PUB_QOS)
+        self.pub_clock = self.create_publisher(Clock, T.topic('clock'), LOCKSTEP_PUB_QOS)
         self.pub_status = self.create_publisher(String, STATUS_TOPIC, LATCHED_QOS)
+        self.pub_alive = self.create_publisher(String, ALIVE_TOPIC, LATCHED_QOS)
         self.sub_ready = self.create_subscription(String, READY_TOPIC, self.on_ready_msg,
                                                   READY_READER_QOS)
-        self.alive = set(range(self.n_veh))
-        self.rejoin: dict[int, float] = {}  # down vehicle catching up -> wall time of its cmd
-        self.events: list = []          # [vehicle, from step, alive]
-        self.odom_k = [-1] * self.n_veh     # latest odometry step seen per vehicle
-        self.pub_alive = self.create_publisher(String, ALIVE_TOPIC, LATCHED_QOS)
-        self.subs_odom = []
-        self.subs_cmd = []
-        for i in range(self.n_veh):
-            if not self.realtime:
-                self.subs_odom.append(self.create_subscription(
-                    Odometry, f'/auv{i}/odom', lambda m, i=i: self.on_odom(i, m),
-                    LOCKSTEP_QOS, raw=True))
-                self.expect(self.subs_odom[-1], 1)
-            sub = self.create_subscription(
-                JointState, f'/auv{i}/cmd', lambda m, i=i: self.on_cmd(i, m), LOCKSTEP_QOS,
-                raw=True)
-            self.subs_cmd.append(sub)
-            self.expect(sub, 1)
+        self._subscribe_vehicles()
         # every node's TimeSource (best effort) + every lockstep/realtime own subscription
         n_nodes = 3 * self.n_veh + 1
         own = self.n_veh if not self.realtime else n_nodes
-        self.expect(self.pub_clock, n_nodes + own, '/clock',
+        self.expect(self.pub_clock, n_nodes + own, T.topic('clock'),
                     consumers=expected_nodes(self.n_veh))
         self._status('waiting')
         self.t_created = time.monotonic()
         self.start_timer = self.create_timer(0.02, self._try_start, clock=self._steady)
-        self.progress_timer = self.create_timer(float(c['progress_period']), self._progress,
+        self.progress_timer = self.create_timer(float(c.progress_period), self._progress,
                                                 clock=self._steady)
         self.barrier_timer = self.create_timer(0.5, self._check_barrier, clock=self._steady)
         self.announce_when_ready()
-        print(f'[sim_clock] {self.config["mode"]}: {self.n_veh} vehicles, {self.n_steps} '
+        print(f'[sim_clock] {c.mode}: {self.n_veh} vehicles, {self.n_steps} '
               f'steps of {self.dt:g} s; waiting for {len(self.expected)} nodes', flush=True)
+
+    def _subscribe_vehicles(self) -> None:
+        self.subs = []
+        for i in range(self.n_veh):
+            if not self.realtime:
+                self.subs.append(self.create_subscription(
+                    Odometry, T.topic('odom', i), lambda m, i=i: self.on_odom(i, m),
+                    LOCKSTEP_QOS, raw=True))
+                self.expect(self.subs[-1], 1)
+            self.subs.append(self.create_subscription(
+                JointState, T.topic('cmd', i), lambda m, i=i: self.on_cmd(i, m),
+                LOCKSTEP_QOS, raw=True))
+            self.expect(self.subs[-1], 1)
 
     # ---- start ---------------------------------------------------------------------------
     def on_ready_msg(self, msg: String) -> None:
@@ -138,21 +122,22 @@ class SimClockNode(GraphNode):
             self.start_timer.cancel()
             self._start()
             return
-        if time.monotonic() - self.t_created > self.config['start_timeout']:
+        if time.monotonic() - self.t_created > self.config.start_timeout:
             self.start_timer.cancel()
-            running = {(ns.rstrip('/') + '/' + n) for n, ns in
-                       self.get_node_names_and_namespaces()}
-            what = ', '.join(
-                f'{m} ({"running, endpoints not matched" if m in running else "not running"})'
-                for m in missing) if missing else 'own endpoints: ' + ', '.join(
-                self.unmatched())
-            self._fail(f'start timeout after {self.config["start_timeout"]:.0f} s: never '
-                       f'ready: {what}')
+            self._fail(f'start timeout after {self.config.start_timeout:.0f} s: never '
+                       f'ready: {self._not_ready(missing)}')
+
+    def _not_ready(self, missing: list[str]) -> str:
+        if not missing:
+            return 'own endpoints: ' + ', '.join(self.unmatched())
+        running = {(ns.rstrip('/') + '/' + n) for n, ns in
+                   self.get_node_names_and_namespaces()}
+        state = {True: 'running, endpoints not matched', False: 'not running'}
+        return ', '.join(f'{m} ({state[m in running]})' for m in missing)
 
     def _start(self) -> None:
         self.running = True
         self.t_start = time.monotonic()
-        self.t_last_progress = self.t_start
         self._status('running')
         print(f'[sim_clock] all {len(self.expected)} nodes ready after '
               f'{self.t_start - self.t_created:.1f} s; running', flush=True)
@@ -162,120 +147,68 @@ class SimClockNode(GraphNode):
         self._publish(0)
 
     def _publish(self, k: int) -> None:
-        self.k = k
-        self.t_step = time.monotonic()
+        self.barrier.published(k, time.monotonic())
         self.pub_clock.publish(encode_clock(k * self.dt_ns))
 
     # ---- lockstep barrier ----------------------------------------------------------------
     def on_odom(self, i: int, msg: bytes) -> None:
         try:
-            k = raw_step(msg, self.dt_ns)
-        except Exception:               # noqa: BLE001
-            return
-        if k > self.odom_k[i] and k <= self.k + 1:
-            self.odom_k[i] = k
+            self.barrier.on_odom(i, raw_step(msg, self.dt_ns))
+        except Exception:               # noqa: BLE001 - a malformed buffer
+            pass
 
     def on_cmd(self, i: int, msg: bytes) -> None:
-        topic = f'/auv{i}/cmd'
         # a rejected command (NaN, malformed ...) still says the vehicle answered step k:
         # its dynamics holds the last good command
-        if self.realtime:
-            k_min = max(self.k - 1, 0)
-        elif i in self.alive:
-            k_min = max(self.k, 0)
-        else:                           # down: its catching-up commands are not 'past'
-            k_min = self.down_from(i)
-        k, _value = self.screen(topic, msg, raw_cmd, k_min)
+        b = self.barrier
+        k_min = max(b.k - 1, 0) if self.realtime else b.cmd_window(i)
+        k, _value = self.screen(T.topic('cmd', i), msg, raw_cmd, k_min)
         if k is None:
             if self.realtime:
                 self.late_cmds += 1
             return
-        if self.realtime:
+        if self.realtime or (i not in b.alive and not self.running):
             return
-        if i not in self.alive:
-            if not self.running or k < self.down_from(i):
-                return
-            if k < self.k:              # restarted, catching up: the others wait for it
-                if i not in self.rejoin:
-                    print(f'[sim_clock] auv{i} is back at step {k}: waiting for it to '
-                          f'catch up with step {self.k}', flush=True)
-                self.rejoin[i] = time.monotonic()
-                self.t_step = time.monotonic()
-                return
-            self.rejoin.pop(i, None)
-            self._set_alive(i, True, self.k)            # caught up: in again from step k
-        got = self.pending.get(k)
-        if got is None:
-            got = self.pending[k] = set()
-        got.add(i)
+        self._apply(b.on_cmd(i, k, time.monotonic()))
         self._try_complete()
 
+    def _apply(self, actions: list[Action]) -> None:
+        for a in actions:
+            if a.kind == 'alive':
+                self._announce_alive(a)
+            elif a.kind == 'note':
+                print(f'[sim_clock] {a.text}', flush=True)
+            elif a.kind == 'fail':
+                self._fail(a.text)
+
+    def _announce_alive(self, a: Action) -> None:
+        self.pub_alive.publish(String(data=json.dumps(self.barrier.alive_doc())))
+        what = 'rejoins' if a.alive else 'is DOWN'
+        self.get_logger().warning(f'vehicle auv{a.i} {what} from step {a.k} (t = '
+                                  f'{a.k * self.dt:.3f} s); live set '
+                                  f'{sorted(self.barrier.alive)}')
+        print(f'[sim_clock] auv{a.i} {what} from step {a.k}', flush=True)
+
     def _try_complete(self) -> None:
-        k = self.k
-        got = self.pending.get(k, set())
-        if self.running and self.alive <= got and not self.rejoin:
-            self.pending.pop(k, None)
-            for old in [kk for kk in self.pending if kk < k]:
-                del self.pending[old]
+        b = self.barrier
+        if self.running and b.complete():
+            k = b.k
+            b.finish_step()
             self.step_done(k)
             if k + 1 >= self.n_steps:
                 self._done()
             else:
                 self._publish(k + 1)
 
-    def down_from(self, i: int) -> int:
-        for j, k, a in reversed(self.events):
-            if j == i and not a:
-                return k
-        return 0
-
-    def _set_alive(self, i: int, alive: bool, k: int) -> None:
-        if alive:
-            self.alive.add(i)
-        else:
-            self.alive.discard(i)
-        self.events.append([i, k, alive])
-        self.pub_alive.publish(String(data=json.dumps(
-            {'step': k, 'alive': sorted(self.alive), 'events': self.events})))
-        what = 'rejoins' if alive else 'is DOWN'
-        self.get_logger().warning(f'vehicle auv{i} {what} from step {k} (t = '
-                                  f'{k * self.dt:.3f} s); live set {sorted(self.alive)}')
-        print(f'[sim_clock] auv{i} {what} from step {k}', flush=True)
-
     def _check_barrier(self) -> None:
         if not self.running or self.realtime:
             return
-        waited = time.monotonic() - self.t_step
-        vt = self.config['vehicle_timeout']
-        for i, t in list(self.rejoin.items()):
-            if time.monotonic() - t > vt:
-                del self.rejoin[i]
-                print(f'[sim_clock] auv{i} stopped catching up: stays down', flush=True)
-                self.t_step = time.monotonic()
-                self._try_complete()
-        if vt > 0 and waited > vt and waited <= self.config['barrier_timeout']:
-            k = self.k
-            got = self.pending.get(k, set())
-            no_odom = [i for i in sorted(self.alive) if self.odom_k[i] < k]
-            no_cmd = [i for i in sorted(self.alive) if i not in got]
-            down = no_odom if no_odom else no_cmd
-            # somebody must still answer: a graph where no vehicle does is a failed run
-            if down and len(down) < len(self.alive):
-                for i in down:
-                    self._set_alive(i, False, k)
-                self.t_step = time.monotonic()
-                self._try_complete()
-                return
-        if waited > self.config['barrier_timeout']:
-            got = self.pending.get(self.k, set())
-            missing = [f'/auv{i}/cmd' for i in sorted(self.alive) if i not in got]
-            self._fail(f'barrier timeout: step {self.k} (t = {self.k * self.dt:.3f} s) '
-                       f'waited {waited:.1f} s for {", ".join(missing)} stamped '
-                       f'{self.k * self.dt:.3f} s')
+        self._apply(self.barrier.check(time.monotonic()))
+        self._try_complete()
 
     # ---- realtime ------------------------------------------------------------------------
     def _tick(self) -> None:
-        k = self.k
+        k = self.barrier.k
         self.step_done(k)
         if k + 1 >= self.n_steps:
             self.tick_timer.cancel()
@@ -287,11 +220,9 @@ class SimClockNode(GraphNode):
     def _progress(self) -> None:
         if not self.running:
             return
-        now = time.monotonic()
-        self.t_last_progress = now
-        steps = self.k + 1
-        wall = max(now - self.t_start, 1e-9)
-        print(f'[sim_clock] t = {self.k * self.dt:.3f} s  step {steps}/{self.n_steps}  '
+        steps = self.barrier.k + 1
+        wall = max(time.monotonic() - self.t_start, 1e-9)
+        print(f'[sim_clock] t = {self.barrier.k * self.dt:.3f} s  step {steps}/{self.n_steps}  '
               f'{100.0 * steps / self.n_steps:5.1f} %  rtf {steps * self.dt / wall:.1f}  '
               f'({steps / wall:.0f} steps/s)', flush=True)
 
@@ -304,10 +235,12 @@ class SimClockNode(GraphNode):
                 f'rtf {sim / wall:.2f}, {self.n_steps / wall:.1f} steps/s')
         self._status(text)
         print(f'[sim_clock] DONE {text}', flush=True)
-        self.create_timer(max(self.config['linger'], 0.001), lambda: self.finish(0),
+        self.create_timer(max(self.config.linger, 0.001), lambda: self.finish(0),
                           clock=self._steady)
 
     def _fail(self, text: str) -> None:
+        if self.finished_run:
+            return
         self.running = False
         self.finished_run = True
         self._status('failed: ' + text)
@@ -319,9 +252,9 @@ class SimClockNode(GraphNode):
         self.pub_status.publish(String(data=text))
 
     def diag_values(self) -> list[tuple[str, str]]:
-        return [('late_cmds', str(self.late_cmds)),
-                ('pending_steps', str(len(self.pending))),
-                ('alive', ' '.join(str(i) for i in sorted(self.alive)))]
+        b = self.barrier
+        return [('late_cmds', str(self.late_cmds)), ('pending_steps', str(len(b.pending))),
+                ('alive', ' '.join(str(i) for i in sorted(b.alive)))]
 
 
 def main(args=None) -> int:

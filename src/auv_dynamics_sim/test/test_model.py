@@ -13,9 +13,9 @@ import yaml
 
 from auv_dynamics_sim.model import (derivatives, load_params, RemusParams, rk4_step,
                                     saturate)
-from auv_dynamics_sim.util import find_config
+from auv_common.core.util import find_config
 
-SHIPPED = find_config('remus100.yaml')
+SHIPPED = find_config('remus100.yaml', 'auv_dynamics_sim')
 
 
 @pytest.fixture(scope='module')

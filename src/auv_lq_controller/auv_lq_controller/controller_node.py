@@ -9,61 +9,57 @@ computed) is rejected and counted on /diagnostics; in lockstep the step uses the
 odometry / reference (held).  An uncontrollable linearisation (LQTracker keeps the last
 good gain and warns) is counted and its message shown on /diagnostics (``gain_warnings``,
 ``last_gain_warning``).  Restart: a controller whose first step is k > 0 (a fresh process
-joining a running graph) linearises its first gain at the straight-line point (v = r = 0,
-the current speed floored at ``lin_speed_min``, the current heading), not at a possibly
-drifting and spinning state, and a ``fixed`` gain policy becomes ``scheduled`` from there
-(a fixed gain at that point did not recover in scenario 1; the scheduled one does).  Realtime: on each ``/clock`` tick with the latest odometry and reference.
+joining a running graph) calls :meth:`LQTracker.restart`: the printed gain is kept; a
+``fixed`` policy becomes ``scheduled`` and its first gain is linearised at the
+straight-line point (v = r = 0, the current speed floored at ``lin_speed_min``, the
+current heading), not at a possibly drifting and spinning state.  Realtime: on each
+``/clock`` tick with the latest odometry and reference.
 """
 
 from __future__ import annotations
 
 import warnings
 
-import numpy as np
 from nav_msgs.msg import Odometry
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 
-from auv_dynamics_sim.base_node import (LATCHED_QOS, LOCKSTEP_PUB_QOS, LOCKSTEP_QOS,
-                                        REJECTED, GraphNode, main_for)
-from auv_dynamics_sim.conversions import CmdCodec, odom_fields, raw_odom_state
+from auv_common.core import topics as T
+from auv_common.core.codecs import CmdCodec, odom_fields, raw_odom_state
+from auv_common.core.lockstep import REJECTED
+from auv_common.ros.graph_node import GraphNode
+from auv_common.ros.main import main_for
+from auv_common.ros.qos import LATCHED_QOS, LOCKSTEP_PUB_QOS, LOCKSTEP_QOS
 from auv_lq_controller import params as P
 from auv_lq_controller.conversions import gain_msg, operating_point_msg
 from auv_lq_controller.lq import LQTracker
 
-
-def _build(flat: dict, source: str):
-    return P.build(flat, source), P.build_vehicle(flat, source)
+INPUTS = ('odom', 'reference')
 
 
 class ControllerNode(GraphNode):
     """``lq_controller``: /auvN/odom + /auvN/reference -> /auvN/cmd."""
 
     def __init__(self, namespace: str | None = None, node_name: str = 'lq_controller'):
-        super().__init__(node_name, P.SPECS, _build, namespace=namespace)
-        cfg, vehicle = self.config
-        self.tracker = LQTracker(cfg, vehicle)
+        super().__init__(node_name, P.SPECS, P.build_node, namespace=namespace)
+        self.tracker = LQTracker(self.config.controller, self.config.vehicle)
+        i = int(self.flat['index'])
         self.k_next = 0
-        self.odoms: dict[int, list] = {}
-        self.refs: dict[int, list] = {}
-        self.x_latest = None
-        self.ref_latest = None
-        self.k_odom = -1
-        self.k_ref = -1
+        for name in INPUTS:
+            self.inbox.add(name)        # a rejected input holds the last good one
+        self.latest = {name: (-1, None) for name in INPUTS}     # realtime
         self._cmd = CmdCodec()
         self.pub_cmd = self.create_publisher(JointState, 'cmd', LOCKSTEP_PUB_QOS)
         self.pub_gain = self.create_publisher(Float64MultiArray, 'lq/gain', LATCHED_QOS)
         self.pub_op = self.create_publisher(Float64MultiArray, 'lq/operating_point',
                                             LATCHED_QOS)
-        self.sub_odom = self.create_subscription(Odometry, 'odom', self.on_odom, LOCKSTEP_QOS,
-                                                 raw=True)
-        self.sub_ref = self.create_subscription(Odometry, 'reference', self.on_ref,
-                                                LOCKSTEP_QOS, raw=True)
-        ns = self.get_namespace().rstrip('/')
-        self.expect(self.pub_cmd, consumers=[f'{ns}/dynamics_sim', '/sim_clock'])
-        self.expect(self.sub_odom, 1)
-        self.expect(self.sub_ref, 1)
-        self.t_odom, self.t_ref = f'{ns}/odom', f'{ns}/reference'
+        self.topics = {name: T.topic(name, i) for name in INPUTS}
+        self.subs = {name: self.create_subscription(
+            Odometry, name, lambda m, name=name: self.on_input(name, m), LOCKSTEP_QOS,
+            raw=True) for name in INPUTS}
+        self.expect(self.pub_cmd, consumers=T.consumers('cmd', i))
+        for sub in self.subs.values():
+            self.expect(sub, 1)
         self.first_step = None
         # a consumer that matched late (the dynamics, after a restart of this node) gets the
         # last command again
@@ -72,70 +68,43 @@ class ControllerNode(GraphNode):
         self.last_gain_warning = ''
         self.announce_when_ready()
 
-    def _take(self, topic: str, buf: dict, msg: bytes, k_latest: int):
-        """Screen one input; store it in ``buf`` (lockstep); returns (k, value)."""
+    def on_input(self, name: str, msg: bytes) -> None:
+        """A screened odometry or reference: lockstep inbox, or the latest (realtime)."""
+        k_latest = self.latest[name][0]
         k_min = max(k_latest, 0) if self.realtime else self.k_next
         # before its first step a (restarted) controller takes any stamp: the graph may be
         # far beyond t_0
         k_max = 2 ** 62 if (self.first_step is None and not self.realtime) else None
-        k, x = self.screen(topic, msg, raw_odom_state, k_min, frame='map',
+        k, x = self.screen(self.topics[name], msg, raw_odom_state, k_min, frame='map',
                            numbers=odom_fields, k_max=k_max)
-        if k is None or self.realtime:
-            return k, x
-        if x is REJECTED:
-            buf.setdefault(k, REJECTED)
-        else:
-            buf[k] = x
-        return k, x
-
-    def on_odom(self, msg: bytes) -> None:
-        k, x = self._take(self.t_odom, self.odoms, msg, self.k_odom)
         if k is None:
             return
         if self.realtime:
-            if k > self.k_odom and x is not REJECTED:
-                self.k_odom, self.x_latest = k, x
+            if k > k_latest and x is not REJECTED:
+                self.latest[name] = (k, x)
             return
-        if (k == self.k_next or self.first_step is None) and k in self.refs:
-            self._advance()
-
-    def on_ref(self, msg: bytes) -> None:
-        k, r = self._take(self.t_ref, self.refs, msg, self.k_ref)
-        if k is None:
-            return
-        if self.realtime:
-            if k > self.k_ref and r is not REJECTED:
-                self.k_ref, self.ref_latest = k, r
-            return
-        if (k == self.k_next or self.first_step is None) and k in self.odoms:
+        self.inbox.put(name, k, x)
+        if k == self.k_next or self.first_step is None:
             self._advance()
 
     def on_ready(self) -> None:
         self._advance()
 
+    def _first_common_step(self) -> int | None:
+        steps = set(self.inbox.steps('odom')) & set(self.inbox.steps('reference'))
+        return min(steps) if steps else None
+
     def _advance(self) -> None:
-        if self.first_step is None and not self.is_ready:
-            return      # a restarted controller: its cmd must reach dynamics and clock first
-        if self.k_next == 0 and self.first_step is None and self.odoms and self.refs:
-            # a restarted controller: its first complete step is the graph's current one
-            common = sorted(self.odoms.keys() & self.refs.keys())
-            if common and common[0] > 0:
-                self.k_next = common[0]
-        while self.k_next in self.odoms and self.k_next in self.refs:
+        if self.first_step is None:
+            if not self.is_ready:
+                return  # a restarted controller: its cmd must reach dynamics and clock first
+            first = self._first_common_step()
+            if first is not None and first > 0 and self.k_next == 0:
+                self.k_next = first     # a restarted controller: the graph's current step
+        while self.inbox.ready(self.k_next, INPUTS):
             k = self.k_next
-            x, r = self.odoms[k], self.refs[k]
-            # a rejected input holds the last good value; before any, wait for a good one
-            if (x is REJECTED and self.x_latest is None) or (
-                    r is REJECTED and self.ref_latest is None):
-                return
-            del self.odoms[k], self.refs[k]
-            if x is REJECTED:
-                x = self.x_latest
-                self.n_held += 1
-            if r is REJECTED:
-                r = self.ref_latest
-                self.n_held += 1
-            self.x_latest, self.ref_latest = x, r
+            x = self.inbox.take('odom', k)
+            r = self.inbox.take('reference', k)
             self._compute(k, x, r)
 
     def _late_start_gain(self, k: int, x, x_ref) -> None:
@@ -182,25 +151,25 @@ class ControllerNode(GraphNode):
 
     def missing_inputs(self) -> list[str]:
         k = self.k_next
-        ns = self.get_namespace()
-        return [f'{ns}/{name} @ {self.t_of(k):.3f} s'
-                for name, buf in (('odom', self.odoms), ('reference', self.refs))
-                if k not in buf]
+        return [f'{self.topics[n]} @ {self.t_of(k):.3f} s'
+                for n in self.inbox.missing(k, INPUTS)]
 
     def on_tick(self, k: int) -> None:
-        if self.x_latest is None or self.ref_latest is None:
-            self.n_held += 1
+        (k_odom, x), (k_ref, r) = self.latest['odom'], self.latest['reference']
+        if x is None or r is None:
+            self.n_held_realtime += 1
             return
-        if self.k_odom < k - 1 or self.k_ref < k - 1:
+        if k_odom < k - 1 or k_ref < k - 1:
             self.n_stale += 1
-        self._compute(k, self.x_latest, self.ref_latest)
+        self._compute(k, x, r)
 
     def diag_values(self) -> list[tuple[str, str]]:
         out = [('gain_warnings', str(self.gain_warnings))]
         if self.last_gain_warning:
             out.append(('last_gain_warning', self.last_gain_warning))
         return out + [('gain_computations', str(self.tracker.n_relin)),
-                ('buffered_odom', str(len(self.odoms))), ('buffered_ref', str(len(self.refs)))]
+                ('buffered_odom', str(self.inbox.buffered('odom'))),
+                ('buffered_ref', str(self.inbox.buffered('reference')))]
 
 
 def main(args=None) -> int:

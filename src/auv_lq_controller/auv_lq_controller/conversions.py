@@ -1,42 +1,16 @@
-"""Messages <-> arrays for the LQ controller node.
+"""Messages of the LQ controller node that are not lockstep codecs.
 
-* ``/auvN/odom``, ``/auvN/reference`` (nav_msgs/Odometry) -> ``[u, v, r, X, Y, psi]``:
-  :func:`auv_dynamics_sim.conversions.odom_to_state` (the reference carries ``x_ref``
-  the same way: pose X, Y, psi; twist u, v, r).
-* ``tau`` -> ``/auvN/cmd`` (sensor_msgs/JointState): names ``['propeller', 'rudder']``,
-  ``effort[0]`` = thrust (N), ``position[1]`` = rudder angle (rad); the unused entries
-  are 0.
-* Gain ``K`` (2x6) -> ``/auvN/lq/gain`` (std_msgs/Float64MultiArray, row-major, layout
-  dims ``rows`` (size 2, stride 12) and ``cols`` (size 6, stride 6)); the linearisation
-  point -> ``/auvN/lq/operating_point`` (Float64MultiArray ``[u, v, r, X, Y, psi]``,
-  dim ``state`` size 6).
+The lockstep ``/auvN/odom``, ``/auvN/reference`` and ``/auvN/cmd`` go through the raw
+codecs of :mod:`auv_common.core.codecs`.  Here: the gain ``K`` (2x6) -> ``/auvN/lq/gain``
+(std_msgs/Float64MultiArray, row-major, layout dims ``rows`` (size 2, stride 12) and
+``cols`` (size 6, stride 6)); the linearisation point -> ``/auvN/lq/operating_point``
+(Float64MultiArray ``[u, v, r, X, Y, psi]``, dim ``state`` size 6; NaN for the printed
+gain, which has no linearisation point).
 """
 
 from __future__ import annotations
 
-from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray, MultiArrayDimension
-
-from auv_dynamics_sim.conversions import odom_to_state, set_time  # noqa: F401 (re-export)
-
-JOINT_NAMES = ['propeller', 'rudder']
-
-
-def make_cmd() -> JointState:
-    """A reusable command message (names set, two entries per array)."""
-    msg = JointState()
-    msg.name = list(JOINT_NAMES)
-    msg.position = [0.0, 0.0]
-    msg.effort = [0.0, 0.0]
-    return msg
-
-
-def fill_cmd(msg: JointState, ns: int, tau) -> JointState:
-    """Write ``tau = [thrust N, rudder rad]`` and stamp ``ns`` (in place)."""
-    set_time(msg.header.stamp, ns)
-    msg.effort = [float(tau[0]), 0.0]
-    msg.position = [0.0, float(tau[1])]
-    return msg
 
 
 def gain_msg(K) -> Float64MultiArray:

@@ -37,7 +37,7 @@ import numpy as np
 import scipy.linalg
 
 from auv_dynamics_sim.model import RemusParams
-from auv_dynamics_sim.util import wrap_scalar
+from auv_common.core.util import wrap_scalar
 
 N_STATES = 6
 N_INPUTS = 2

@@ -13,10 +13,13 @@ weights).  ``mask`` is ``'auto'`` (the core's None: masked iff the gain policy i
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+from typing import Any
+
 import numpy as np
 
-from auv_dynamics_sim.params import INDEX_SPEC, TIME_SPECS, VEHICLE_SPECS, vehicle_params
-from auv_dynamics_sim.params_spec import ParamSpec, validate_flat
+from auv_common.core.params_spec import INDEX_SPEC, TIME_SPECS, ParamSpec, validate_flat
+from auv_dynamics_sim.params import VEHICLE_SPECS, vehicle_params
 from auv_lq_controller.lq import PRINTED_K
 
 SPECS = [
@@ -84,6 +87,20 @@ def build(flat: dict, source: str = 'lq_controller'):
             K_printed=np.asarray(v['K_printed'], dtype=float).reshape(2, 6))
     except ValueError as exc:
         raise ValueError(f'{source}: {exc}') from None
+
+
+@dataclass(frozen=True, eq=False)
+class ControllerNodeConfig:
+    """What a controller node is built from: the tracker's config and the vehicle model
+    it linearises."""
+
+    controller: Any
+    vehicle: Any
+
+
+def build_node(flat: dict, source: str = 'lq_controller') -> ControllerNodeConfig:
+    """Flat dict -> :class:`ControllerNodeConfig` (validated)."""
+    return ControllerNodeConfig(build(flat, source), build_vehicle(flat, source))
 
 
 def build_vehicle(flat: dict, source: str = 'lq_controller'):

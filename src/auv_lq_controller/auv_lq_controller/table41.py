@@ -52,7 +52,7 @@ import numpy as np
 import yaml
 
 from auv_dynamics_sim.model import RemusParams, load_params, rk4_step
-from auv_dynamics_sim.util import find_config
+from auv_common.core.util import find_config
 from auv_lq_controller.lq import ControllerConfig, LQTracker
 
 __all__ = ['TrialResult', 'load_table41', 'run_trial', 'run_table', 'table_lines', 'main']
@@ -99,7 +99,7 @@ class TrialResult:
 
 def load_table41(path=None) -> dict:
     """The Table 4.1 set-up (``config/table4_1.yaml`` unless ``path`` is given)."""
-    p = find_config('table4_1.yaml') if path is None else path
+    p = find_config('table4_1.yaml', 'auv_lq_controller') if path is None else path
     with open(p, encoding='utf-8') as fh:
         return yaml.safe_load(fh)
 

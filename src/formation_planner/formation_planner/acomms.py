@@ -137,15 +137,6 @@ class ChannelConfig:
     seed: int = 0
     dt: float = 0.1
 
-    def worst_age(self) -> float:
-        """Largest age (s) of the newest delivered message on a loss-free link in range:
-        ``max_range / sound_speed + modem_latency + min_interval + dt`` (inf for an
-        unlimited range); ``dt`` when disabled.  Timeouts should exceed it."""
-        if not self.enabled:
-            return self.dt
-        return (self.max_range / self.sound_speed + self.modem_latency
-                + max(self.min_interval, self.dt) + self.dt)
-
 
 def _num(v) -> bool:
     return isinstance(v, Real) and not isinstance(v, bool) and not math.isnan(v)

@@ -3,10 +3,10 @@
 Pure module (struct and the core only, no ROS import), so that the monolithic runner can
 push its values through exactly the encoding the graph uses (:class:`GraphWire`).  The
 bytes are the standard CDR of the standard message types (see
-:mod:`auv_dynamics_sim.conversions`, "Serialized (CDR) fast path").
+:mod:`auv_common.core.codecs`, "Serialized (CDR) fast path").
 
 Vehicle state and reference (nav_msgs/Odometry): pose X, Y, psi in ``map``; twist u, v,
-r (:class:`~auv_dynamics_sim.conversions.OdomCodec`).
+r (:class:`~auv_common.core.codecs.OdomCodec`).
 
 Sonar contacts (``/auvN/sonar/contacts``, geometry_msgs/PoseArray, frame
 ``auvN/base_link``, stamp ``t_k``): one pose per contact at the target's position in the
@@ -44,10 +44,9 @@ import math
 
 import numpy as np
 
-from auv_dynamics_sim.conversions import (OdomCodec, PoseArrayCodec, odom_fields,
-                                          quat_to_yaw, raw_pose_array_xy, wire_state)
-from formation_planner.estimator import Contact, TargetEstimate
-from formation_planner.geometry import base_link_to_contact, contact_to_base_link
+from auv_common.core.codecs import (OdomCodec, PoseArrayCodec, contacts_poses,  # noqa: F401
+                                   odom_fields, quat_to_yaw, raw_contacts, wire_state)
+from formation_planner.estimator import TargetEstimate
 from formation_planner.modes import MODES
 from formation_planner.planner import PeerMessage
 
@@ -55,26 +54,6 @@ MODE_CODES = {m: float(i) for i, m in enumerate(MODES)}
 _CODE_MODES = {i: m for i, m in enumerate(MODES)}
 NO_ESTIMATE = -1.0
 _META = 30                      # first index of the packet row in pose.covariance
-
-
-# ---- sonar contacts -----------------------------------------------------------------------
-def contacts_poses(contacts) -> list:
-    """Contacts -> ``[(bx, by, qz, qw), ...]`` for :class:`PoseArrayCodec`."""
-    out = []
-    for c in contacts:
-        bx, by = contact_to_base_link(c.rng, c.rel_bearing)
-        half = 0.5 * math.atan2(by, bx)
-        out.append((bx, by, math.sin(half), math.cos(half)))
-    return out
-
-
-def raw_contacts(buf: bytes, stamp: float) -> list:
-    """Serialized PoseArray -> list of :class:`Contact` stamped ``stamp`` (s)."""
-    out = []
-    for bx, by in raw_pose_array_xy(buf):
-        rng, rel = base_link_to_contact(bx, by)
-        out.append(Contact(stamp, rng, rel))
-    return out
 
 
 # ---- acoustic packet ------------------------------------------------------------------------

@@ -29,6 +29,8 @@ import math
 
 import numpy as np
 
+from auv_common.core.frames import Contact  # noqa: F401 (re-exported: the planner's input)
+
 __all__ = [
     'Contact', 'TargetEstimate', 'EstimatorConfig', 'validate_estimator',
     'polar_measurement_cov', 'TargetEstimator', 'METHODS',
@@ -38,25 +40,6 @@ METHODS = ('finite_difference', 'kalman')
 
 # a speed below this (m/s) has no meaningful heading
 _MIN_SPEED_FOR_HEADING = 1e-9
-
-
-@dataclass(frozen=True)
-class Contact:
-    """One sonar contact.
-
-    Attributes
-    ----------
-    stamp : float
-        Sim time of the ping (s).
-    rng : float
-        Measured range to the target (m).
-    rel_bearing : float
-        Measured relative bearing from the bow (rad, positive to starboard, eq (6.1)).
-    """
-
-    stamp: float
-    rng: float
-    rel_bearing: float
 
 
 @dataclass(frozen=True, eq=False)
@@ -391,3 +374,16 @@ class TargetEstimator:
         dt = t - t1
         heading, speed = _heading_speed(vx, vy)
         return TargetEstimate(t, x1 + vx * dt, y1 + vy * dt, heading, speed, None)
+
+
+def covariance_defect(cov) -> str | None:
+    """Why a received estimate covariance is unusable: 'nan' (non-finite entries),
+    'bad_cov' (not symmetric positive semi-definite, to a relative 1e-6 / 1e-9), or None."""
+    c = np.asarray(cov, dtype=float)
+    if not np.all(np.isfinite(c)):
+        return 'nan'
+    scale = max(1.0, float(np.abs(c).max()))
+    if (np.abs(c - c.T).max() > 1e-6 * scale
+            or np.linalg.eigvalsh(0.5 * (c + c.T)).min() < -1e-9 * scale):
+        return 'bad_cov'
+    return None

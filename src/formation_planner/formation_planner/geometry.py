@@ -61,7 +61,9 @@ from __future__ import annotations
 
 import math
 
-from auv_dynamics_sim.util import wrap_scalar
+from auv_common.core.frames import (base_link_to_contact, contact_from_target,  # noqa: F401
+                                     contact_to_base_link, target_from_contact)
+from auv_common.core.util import wrap_scalar
 
 __all__ = [
     'target_from_contact', 'contact_from_target', 'contact_to_base_link',
@@ -69,71 +71,6 @@ __all__ = [
     'wing_reference', 'search_path_point', 'tracking_errors', 'range_error',
     'cte_heading',
 ]
-
-
-def target_from_contact(X: float, Y: float, psi: float, rng: float,
-                        rel_bearing: float) -> tuple[float, float]:
-    """Earth-fixed target position from a sonar contact, eqs (6.1)-(6.3).
-
-    Parameters
-    ----------
-    X, Y : float
-        Tracking vehicle position in ``map`` (m).
-    psi : float
-        Tracking vehicle heading (rad).
-    rng : float
-        Range to the target (m), >= 0.
-    rel_bearing : float
-        Relative bearing of the target from the bow (rad, positive to starboard).
-
-    Returns
-    -------
-    (xt, yt) : tuple of float
-        Target position in ``map`` (m):
-        ``phi_true = psi - rel_bearing`` (6.1), ``xt = X + R cos(phi_true)`` (6.2),
-        ``yt = Y + R sin(phi_true)`` (6.3).
-    """
-    phi_true = psi - rel_bearing
-    return X + rng * math.cos(phi_true), Y + rng * math.sin(phi_true)
-
-
-def contact_from_target(X: float, Y: float, psi: float, xt: float,
-                        yt: float) -> tuple[float, float]:
-    """Range and relative bearing of a target seen from a vehicle; inverse of (6.1)-(6.3).
-
-    Returns
-    -------
-    (rng, rel_bearing) : tuple of float
-        Range (m) and relative bearing ``wrap(psi - atan2(yt - Y, xt - X))`` (rad, in
-        (-pi, pi], positive to starboard).  When the target coincides with the vehicle
-        (range 0) the bearing is undefined and 0.0 is returned.
-    """
-    dx = xt - X
-    dy = yt - Y
-    rng = math.hypot(dx, dy)
-    if rng == 0.0:
-        return 0.0, 0.0
-    return rng, wrap_scalar(psi - math.atan2(dy, dx))
-
-
-def contact_to_base_link(rng: float, rel_bearing: float) -> tuple[float, float]:
-    """Contact (range m, relative bearing rad) -> point in the FLU ``base_link`` frame (m).
-
-    ``bx = rng cos(rel)``, ``by = -rng sin(rel)`` (a positive relative bearing is to
-    starboard, i.e. negative y in FLU).
-    """
-    return rng * math.cos(rel_bearing), -rng * math.sin(rel_bearing)
-
-
-def base_link_to_contact(bx: float, by: float) -> tuple[float, float]:
-    """Point in the FLU ``base_link`` frame (m) -> (range m, relative bearing rad).
-
-    Inverse of :func:`contact_to_base_link`; the bearing is 0.0 for the origin.
-    """
-    rng = math.hypot(bx, by)
-    if rng == 0.0:
-        return 0.0, 0.0
-    return rng, math.atan2(-by, bx)
 
 
 def los_angle(x_from: float, y_from: float, x_to: float, y_to: float,

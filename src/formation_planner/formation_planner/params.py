@@ -20,8 +20,8 @@ from __future__ import annotations
 
 import math
 
-from auv_dynamics_sim.params import INDEX_SPEC, TIME_SPECS, flat_pairs
-from auv_dynamics_sim.params_spec import ParamSpec, validate_flat
+from auv_common.core.params_spec import INDEX_SPEC, TIME_SPECS, flat_pairs
+from auv_common.core.params_spec import ParamSpec, validate_flat
 
 SPECS = [
     INDEX_SPEC, *TIME_SPECS,

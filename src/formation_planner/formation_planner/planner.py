@@ -72,7 +72,7 @@ from numbers import Integral
 
 import numpy as np
 
-from auv_dynamics_sim.util import check_number, wrap_scalar
+from auv_common.core.util import check_number, wrap_scalar
 from formation_planner.estimator import (
     Contact, EstimatorConfig, TargetEstimate, TargetEstimator, polar_measurement_cov,
     validate_estimator)
@@ -444,7 +444,7 @@ class FormationPlanner:
     # -- the step ----------------------------------------------------------------------
     def step(self, t: float, x, contacts: list[Contact],
              peers: dict[int, PeerMessage]) -> PlannerOutput:
-        """One planner step at time ``t`` (s).
+        """One planner step at time ``t`` (s); the stages follow the module docstring.
 
         Parameters
         ----------
@@ -462,34 +462,55 @@ class FormationPlanner:
         -------
         PlannerOutput
         """
-        cfg = self.cfg
         events: list[str] = []
         xs = np.array(x, dtype=float).reshape(-1)
         if xs.shape != (6,):
             raise ValueError(f'FormationPlanner.step: state expected shape (6,), '
                              f'found {xs.shape}')
-        X, Y, psi = float(xs[3]), float(xs[4]), float(xs[5])
         if self._t_first is None:
             self._t_first = t
         peers = self._check_peers(peers)
         self._heard.update(peers)
+        self._ingest(t, xs, contacts, events)                           # 1
+        alive = self._alive(t, peers)                                   # 2
+        alive_peers = [j for j in alive if j in peers]
+        best, target_t = self._best_estimate(t, peers, alive_peers, events)
+        mode = self._update_mode(t, peers, alive_peers, events)         # 3
+        lead = alive[0]                                                 # 4
+        use_track = mode == TRACK and target_t is not None
+        formation = self.cfg.track_formation if use_track else self.cfg.search_formation
+        slot, offset = self._slot_of(formation, alive)
+        ages, stale = self._update_status(t, peers, alive, lead, events)
+        self._note_formation(lead, slot, formation, offset, events)
+        anchor = self._anchor(t, lead, peers, events)                   # 5
+        if mode == TRACK and target_t is None and not self._waiting:
+            events.append('track mode without a target estimate: search reference kept')
+        self._waiting = mode == TRACK and target_t is None
+        x_ref = self._reference(t, xs, target_t if use_track else None, anchor, offset)
+        broadcast = PeerMessage(self.index, t, xs, mode, best)          # 6
+        return PlannerOutput(t, x_ref, mode, broadcast, lead, target_t, events, slot,
+                             tuple(alive), ages, stale, offset)
 
-        # 1. own contacts -> estimator
+    def _ingest(self, t: float, xs: np.ndarray, contacts: list[Contact],
+                events: list[str]) -> None:
+        """Own contacts -> target positions (6.1)-(6.3) -> the estimator."""
+        X, Y, psi = float(xs[3]), float(xs[4]), float(xs[5])
         first = not self.estimator.has_contact
         for c in contacts:
             xt, yt = target_from_contact(X, Y, psi, c.rng, c.rel_bearing)
             R = None
             if self._kalman:
-                e = cfg.estimator
+                e = self.cfg.estimator
                 R = polar_measurement_cov(c.rng, psi - c.rel_bearing, e.range_noise_std,
                                           e.bearing_noise_std, e.min_meas_std)
             self.estimator.update((xt, yt), c.stamp, R)
         if first and self.estimator.has_contact:
             events.append(f'first contact at t={t:.3f} s')
 
-        # 2. alive set, best estimate
-        alive = self._alive(t, peers)
-        alive_peers = [j for j in alive if j in peers]
+    def _best_estimate(self, t: float, peers: dict, alive_peers: list,
+                       events: list[str]) -> tuple:
+        """The freshest estimate (own first, then the lowest peer index) and its
+        extrapolation to ``t``: ``(as received, at t)``."""
         best = self.estimator.estimate()
         source = 'own' if best is not None else None
         for j in alive_peers:
@@ -505,25 +526,24 @@ class FormationPlanner:
         elif source == 'own':
             target_t = self.estimator.predict(t)
         else:
-            target_t = best.extrapolate(t, cfg.estimator.q if best.cov is not None else 0.0)
+            q = self.cfg.estimator.q if best.cov is not None else 0.0
+            target_t = best.extrapolate(t, q)
         if target_t is not None and target_t.speed is not None:
             self._last_speed = target_t.speed
+        return best, target_t
 
-        # 3. mode
+    def _update_mode(self, t: float, peers: dict, alive_peers: list,
+                     events: list[str]) -> str:
         switched = self.modes.update(
             t, own_detection=self.estimator.has_contact,
             peers_tracking=[j for j in alive_peers if peers[j].mode == TRACK],
             peers_with_target=[j for j in alive_peers if peers[j].target is not None])
         if switched:
             events.append(f'mode {SEARCH} -> {TRACK} at t={t:.3f} s ({self.modes.reason})')
-        mode = self.modes.mode
+        return self.modes.mode
 
-        # 4. lead and slot
-        lead = alive[0]
-        use_track = mode == TRACK and target_t is not None
-        formation = cfg.track_formation if use_track else cfg.search_formation
-        slot, offset = self._slot_of(formation, alive)
-        ages, stale = self._update_status(t, peers, alive, lead, events)
+    def _note_formation(self, lead: int, slot: int, formation: Formation, offset: tuple,
+                        events: list[str]) -> None:
         if lead != self._lead:
             events.append(f'lead {self._lead} -> {lead}')
             self._lead = lead
@@ -535,7 +555,9 @@ class FormationPlanner:
                 events.append(f'{formation.name} slot offset {self._offset[1]} -> {offset} m')
             self._offset = (formation.name, offset)
 
-        # 5. reference
+    def _anchor(self, t: float, lead: int, peers: dict, events: list[str]):
+        """Where a wing's formation is anchored: the lead's (extrapolated) position, the
+        search path point while the lead is not heard, None for the lead itself."""
         if self.index == lead:
             anchor = None
         elif lead in peers:
@@ -547,25 +569,19 @@ class FormationPlanner:
             events.append(f'lead {lead} not heard: anchoring on the search path' if fallback
                           else f'lead {lead} heard: anchoring on its position')
             self._anchor_fallback = fallback
+        return anchor
 
-        waiting = mode == TRACK and target_t is None
-        if waiting and not self._waiting:
-            events.append('track mode without a target estimate: search reference kept')
-        self._waiting = waiting
-        if use_track:
-            if target_t.speed is not None:
-                u_ref = target_t.speed
-            elif self._last_speed is not None:
-                u_ref = self._last_speed
-            else:
-                u_ref = cfg.default_target_speed
-            u_ref = min(u_ref, cfg.u_max)
+    def _reference(self, t: float, xs: np.ndarray, target_t, anchor, offset) -> np.ndarray:
+        """``x_ref``: track (8.1)-(8.9) when ``target_t`` is given, else the search slot."""
+        cfg = self.cfg
+        X, Y = float(xs[3]), float(xs[4])
+        if target_t is not None:
+            u_ref = self._track_speed(target_t)
             if anchor is None:
                 xr, yr, pr = lead_reference(target_t.x, target_t.y, X, Y, cfg.L)
             else:
-                along, cross = offset
                 xr, yr, pr = wing_reference(anchor[0], anchor[1], target_t.x, target_t.y,
-                                            target_t.heading, along, cross)
+                                            target_t.heading, offset[0], offset[1])
             if anchor is None or target_t.heading is None:
                 # the lead looks ahead along its own line of sight (eq 8.3): its reference
                 # point lies on that line, so the law returns exactly the LOS angle and
@@ -576,18 +592,22 @@ class FormationPlanner:
                 heading = target_t.heading    # wings: cross-track correction to the slot
         else:
             u_ref = cfg.search_speed
-            pr = cfg.search_heading
+            pr = heading = cfg.search_heading
             if anchor is None:
                 xr, yr = self._search_point(t)
             else:
-                along, cross = offset
-                xr, yr = slot_reference(anchor[0], anchor[1], pr, along, cross)
-            heading = pr
+                xr, yr = slot_reference(anchor[0], anchor[1], pr, offset[0], offset[1])
         if cfg.lookahead > 0.0:
             pr = lookahead_heading(X, Y, xr, yr, heading, cfg.lookahead, default=pr)
-        x_ref = np.array([u_ref, 0.0, 0.0, xr, yr, wrap_scalar(pr)])
+        return np.array([u_ref, 0.0, 0.0, xr, yr, wrap_scalar(pr)])
 
-        # 6. broadcast
-        broadcast = PeerMessage(self.index, t, xs, mode, best)
-        return PlannerOutput(t, x_ref, mode, broadcast, lead, target_t, events, slot,
-                             tuple(alive), ages, stale, offset)
+    def _track_speed(self, target_t) -> float:
+        """u_ref in track mode: the target's speed (else the last known, else the default),
+        never above the rated ``u_max``."""
+        if target_t.speed is not None:
+            u_ref = target_t.speed
+        elif self._last_speed is not None:
+            u_ref = self._last_speed
+        else:
+            u_ref = self.cfg.default_target_speed
+        return min(u_ref, self.cfg.u_max)

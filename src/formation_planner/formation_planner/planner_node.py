@@ -30,16 +30,23 @@ from geometry_msgs.msg import PoseArray
 from nav_msgs.msg import Odometry
 from std_msgs.msg import String
 
-import numpy as np
-
-from auv_dynamics_sim.base_node import (LATCHED_QOS, LOCKSTEP_PUB_QOS, LOCKSTEP_QOS,
-                                        REJECTED, GraphNode, RejectInput, main_for)
-from auv_dynamics_sim.conversions import (OdomCodec, odom_fields, raw_odom_state,
-                                          raw_pose_array_xy, raw_step)
+from auv_common.core import topics as T
+from auv_common.core.codecs import (OdomCodec, odom_fields, raw_contacts, raw_odom_state,
+                                    raw_pose_array_xy)
+from auv_common.core.lockstep import REJECTED, RejectInput
+from auv_common.ros.graph_node import GraphNode
+from auv_common.ros.main import main_for
+from auv_common.ros.params import ParamError
+from auv_common.ros.qos import LATCHED_QOS, LOCKSTEP_PUB_QOS, LOCKSTEP_QOS
 from formation_planner import params as P
 from formation_planner.acomms import AcousticChannel, total_counters
-from formation_planner.conversions import PacketCodec, raw_contacts, raw_packet_to_peer
+from formation_planner.conversions import PacketCodec, raw_packet_to_peer
+from formation_planner.estimator import covariance_defect
 from formation_planner.planner import FormationPlanner
+
+
+def _packet(j: int) -> str:
+    return f'packet{j}'
 
 
 class PlannerNode(GraphNode):
@@ -57,19 +64,20 @@ class PlannerNode(GraphNode):
         try:
             self.channel = AcousticChannel(P.build_channel(self.flat, self.fqn), i)
         except ValueError as exc:
-            from auv_dynamics_sim.base_node import ParamError
             raise ParamError(self, self.fqn, str(exc)) from None
         self.peers_idx = [j for j in range(n) if j != i]
         self.k_next = 0
         self.mode = None
-        self.odoms: dict[int, list] = {}
-        self.contacts: dict[int, bytes] = {}
-        self.packets = {j: {} for j in self.peers_idx}    # j -> k -> serialized packet
-        self.latest = {'odom': (-1, None), 'contacts': (-1, None)}
+        self.inbox.add('odom')                                  # held when rejected
+        self.inbox.add('contacts', 'substitute', substitute=None)   # rejected: no contact
+        for j in self.peers_idx:
+            self.inbox.add(_packet(j), 'substitute', substitute=None)   # : not received
+        self.latest = {'odom': (-1, None), 'contacts': (-1, None)}     # realtime
+        self.rt_packets = {j: {} for j in self.peers_idx}               # realtime
         self.k_contacts_used = -1
         self._packet = PacketCodec(i)
         self._ref = OdomCodec('map', f'auv{i}/reference')
-        self.pub_state = self.create_publisher(Odometry, f'/acomms/auv{i}/state',
+        self.pub_state = self.create_publisher(Odometry, T.topic('packet', i),
                                                LOCKSTEP_PUB_QOS)
         self.pub_target = self.create_publisher(Odometry, f'/acomms/auv{i}/target',
                                                 LOCKSTEP_PUB_QOS)
@@ -79,22 +87,19 @@ class PlannerNode(GraphNode):
                                                  raw=True)
         self.sub_contacts = self.create_subscription(PoseArray, 'sonar/contacts',
                                                      self.on_contacts, LOCKSTEP_QOS, raw=True)
-        ns = self.get_namespace().rstrip('/')
-        self.expect(self.pub_state, consumers=[f'/auv{j}/formation_planner'
-                                               for j in self.peers_idx])
-        self.expect(self.pub_ref, consumers=[f'{ns}/lq_controller'])
+        self.expect(self.pub_state, consumers=T.consumers('packet', i, n))
+        self.expect(self.pub_ref, consumers=T.consumers('reference', i))
         self.expect(self.sub_odom, 1)
         self.expect(self.sub_contacts, 1)
         self._subs = []
         for j in self.peers_idx:
-            sub = self.create_subscription(Odometry, f'/acomms/auv{j}/state',
-                                           lambda m, j=j: self.on_peer(self.packets[j], m, j),
+            sub = self.create_subscription(Odometry, T.topic('packet', j),
+                                           lambda m, j=j: self.on_peer(j, m),
                                            LOCKSTEP_QOS, raw=True)
             self._subs.append(sub)
             self.expect(sub, 1)
-        self.t_odom, self.t_contacts = f'{ns}/odom', f'{ns}/sonar/contacts'
+        self.t_odom, self.t_contacts = T.topic('odom', i), T.topic('contacts', i)
         self.frame_contacts = f'auv{i}/base_link'
-        self.x_good = None
         self.last_out = None
         self._late = self.republish_to_late(self.pub_ref)
         if not self.realtime:
@@ -108,59 +113,43 @@ class PlannerNode(GraphNode):
     @staticmethod
     def _decode_packet(j: int):
         def decode(buf: bytes):
-            peer = raw_packet_to_peer(j, 0.0, buf)      # raises on a bad mode code
-            est = peer.target
-            if est is not None and est.cov is not None:
-                c = np.asarray(est.cov, dtype=float)
-                if not np.all(np.isfinite(c)):
-                    raise RejectInput('nan')
-                if (np.abs(c - c.T).max() > 1e-6 * max(1.0, np.abs(c).max())
-                        or np.linalg.eigvalsh(0.5 * (c + c.T)).min() < -1e-9 * max(
-                            1.0, np.abs(c).max())):
-                    raise RejectInput('bad_cov')
+            est = raw_packet_to_peer(j, 0.0, buf).target     # raises on a bad mode code
+            defect = None if est is None or est.cov is None else covariance_defect(est.cov)
+            if defect:
+                raise RejectInput(defect)
             return buf
         return decode
 
-    def _store(self, buf: dict, k: int, value) -> None:
-        if value is REJECTED:
-            buf.setdefault(k, REJECTED)     # never replaces a good message
-        else:
-            buf[k] = value
-
     # ---- inputs --------------------------------------------------------------------------
+    def _k_min(self, name: str) -> int:
+        return max(self.latest[name][0], 0) if self.realtime else self.k_next
+
     def on_odom(self, msg: bytes) -> None:
-        lk = self.latest['odom'][0]
-        k, x = self.screen(self.t_odom, msg, raw_odom_state,
-                           max(lk, 0) if self.realtime else self.k_next, frame='map',
+        k, x = self.screen(self.t_odom, msg, raw_odom_state, self._k_min('odom'), frame='map',
                            numbers=odom_fields)
-        if k is None:
-            return
-        if self.realtime:
-            if k > lk and x is not REJECTED:
-                self.latest['odom'] = (k, x)
-            return
-        self._store(self.odoms, k, x)
-        if k == self.k_next:
-            self._advance()
+        self._take('odom', k, x, x)
 
     def on_contacts(self, msg: bytes) -> None:
-        lk = self.latest['contacts'][0]
-        k, v = self.screen(self.t_contacts, msg, raw_pose_array_xy,
-                           max(lk, 0) if self.realtime else self.k_next,
+        k, v = self.screen(self.t_contacts, msg, raw_pose_array_xy, self._k_min('contacts'),
                            frame=self.frame_contacts)
+        self._take('contacts', k, v, msg)
+
+    def _take(self, name: str, k, screened, value) -> None:
+        """A screened own input: the latest (realtime) or the inbox (lockstep)."""
         if k is None:
             return
         if self.realtime:
-            if k > lk and v is not REJECTED:
-                self.latest['contacts'] = (k, msg)
+            if k > self.latest[name][0] and screened is not REJECTED:
+                self.latest[name] = (k, value)
             return
-        self._store(self.contacts, k, msg if v is not REJECTED else REJECTED)
+        self.inbox.put(name, k, REJECTED if screened is REJECTED else value)
         if k == self.k_next:
             self._advance()
 
-    def on_peer(self, buf: dict, msg: bytes, j: int = -1) -> None:
-        topic = f'/acomms/auv{j}/state'
+    def on_peer(self, j: int, msg: bytes) -> None:
+        topic = T.topic('packet', j)
         if self.realtime:
+            buf = self.rt_packets[j]
             k_min = max(max(buf) if buf else 0, self.tick_k - 50, 0)
         else:
             k_min = max(self.k_next - 1, 0)
@@ -170,43 +159,42 @@ class PlannerNode(GraphNode):
             return
         if self.realtime:
             if v is not REJECTED:
-                buf[k] = msg
+                self.rt_packets[j][k] = msg
             return
-        self._store(buf, k, v)
+        self.inbox.put(_packet(j), k, v)
         if k + 1 == self.k_next:
             self._advance()
 
-    def _complete(self, k: int) -> bool:
-        if k not in self.odoms or k not in self.contacts:
-            return False
-        if self.odoms[k] is REJECTED and self.x_good is None:
-            return False                # nothing good to hold yet: wait for the real one
+    def _required(self, k: int) -> list[tuple[str, int]]:
+        """The inputs of step k: own odometry and contacts of step k, and the step k-1
+        packet of every peer that was alive then."""
+        needs = [('odom', k), ('contacts', k)]
+        if k > 0:
+            needs += [(_packet(j), k - 1) for j in self.peers_idx if self.alive_at(j, k - 1)]
+        return needs
+
+    def _heard(self, k: int) -> dict:
+        """The peers' packets of step k-1 (a down or rejected one: not received)."""
+        peers = {}
         if k == 0:
-            return True
+            return peers
+        t_prev = (k - 1) * self.dt
         for j in self.peers_idx:
-            if (k - 1) not in self.packets[j] and self.alive_at(j, k - 1):
-                return False
-        return True
+            name = _packet(j)
+            if not self.inbox.has(name, k - 1):
+                continue
+            buf = self.inbox.take(name, k - 1)
+            if buf is not None and self.alive_at(j, k - 1):
+                peers[j] = raw_packet_to_peer(j, t_prev, buf)
+        return peers
 
     def _advance(self) -> None:
-        while self._complete(self.k_next):
+        while self.inbox.ready_at(self._required(self.k_next)):
             k = self.k_next
-            peers = {}
-            if k > 0:
-                t_prev = (k - 1) * self.dt
-                for j in self.peers_idx:
-                    buf = self.packets[j].pop(k - 1, None)
-                    if buf is None or buf is REJECTED or not self.alive_at(j, k - 1):
-                        continue        # down (ignored) or rejected: not received
-                    peers[j] = raw_packet_to_peer(j, t_prev, buf)
-            t = k * self.dt
-            x = self.odoms.pop(k)
-            if x is REJECTED:
-                x = self.x_good
-                self.n_held += 1
-            self.x_good = x
-            cmsg = self.contacts.pop(k)
-            contacts = [] if cmsg is REJECTED else raw_contacts(cmsg, t)
+            peers = self._heard(k)
+            x = self.inbox.take('odom', k)
+            cmsg = self.inbox.take('contacts', k)
+            contacts = [] if cmsg is None else raw_contacts(cmsg, k * self.dt)
             self._compute(k, x, contacts, peers)
 
     def _compute(self, k: int, x, contacts, raw) -> None:
@@ -241,23 +229,19 @@ class PlannerNode(GraphNode):
 
     def missing_inputs(self) -> list[str]:
         k = self.k_next
-        ns = self.get_namespace()
-        out = []
-        if k not in self.odoms:
-            out.append(f'{ns}/odom @ {self.t_of(k):.3f} s')
-        if k not in self.contacts:
-            out.append(f'{ns}/sonar/contacts @ {self.t_of(k):.3f} s')
+        out = [f'{topic} @ {self.t_of(k):.3f} s' for name, topic in
+               (('odom', self.t_odom), ('contacts', self.t_contacts))
+               if not self.inbox.has(name, k)]
         if k > 0:
-            for j in self.peers_idx:
-                if (k - 1) not in self.packets[j]:
-                    out.append(f'/acomms/auv{j}/state @ {self.t_of(k - 1):.3f} s')
+            out += [f'{T.topic("packet", j)} @ {self.t_of(k - 1):.3f} s'
+                    for j in self.peers_idx if not self.inbox.has(_packet(j), k - 1)]
         return out
 
     # ---- realtime ------------------------------------------------------------------------
     def on_tick(self, k: int) -> None:
         ko, x = self.latest['odom']
         if x is None:
-            self.n_held += 1
+            self.n_held_realtime += 1
             return
         if ko < k - 1:
             self.n_stale += 1
@@ -268,7 +252,7 @@ class PlannerNode(GraphNode):
             contacts = raw_contacts(cmsg, kc * self.dt)
         peers = {}
         for j in self.peers_idx:
-            buf = self.packets[j]
+            buf = self.rt_packets[j]
             if not buf:
                 continue
             ks = max(buf)
@@ -282,11 +266,12 @@ class PlannerNode(GraphNode):
     def diag_values(self) -> list[tuple[str, str]]:
         links = self.channel.counters()
         tot = total_counters(links)
-        values = [('mode', str(self.mode)), ('buffered_odom', str(len(self.odoms))),
+        values = [('mode', str(self.mode)), ('buffered_odom', str(self.inbox.buffered('odom'))),
                   ('acomms_offered', str(tot.get('offered', 0))),
                   ('acomms_delivered', str(tot.get('delivered', 0))),
                   ('acomms_dropped', str(tot.get('dropped_total', 0))),
-                  ('buffered_peer_msgs', str(sum(len(b) for b in self.packets.values())))]
+                  ('buffered_peer_msgs', str(sum(self.inbox.buffered(_packet(j))
+                                                 for j in self.peers_idx)))]
         for name, c in links.items():           # per link 'j->i': what i heard of j
             age = c.get('mean_age_s')
             values += [(f'link {name} sent', str(c['sent'])),

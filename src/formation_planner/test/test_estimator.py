@@ -179,3 +179,15 @@ def test_target_estimate_extrapolate_and_cov_checks():
     assert_allclose(grown[0, 2], 2 * 0.1 + 0.01 * 2)
     with pytest.raises(ValueError, match='cov.*\\(4, 4\\).*\\(2, 2\\)'):
         TargetEstimate(0.0, 0.0, 0.0, cov=np.eye(2))
+
+
+@pytest.mark.parametrize('cov, defect', [
+    (np.eye(4), None),
+    (np.diag([1.0, 2.0, 0.0, 0.0]), None),
+    (np.diag([1.0, math.nan, 1.0, 1.0]), 'nan'),
+    (np.array([[1.0, 0.5, 0, 0], [0.0, 1.0, 0, 0], [0, 0, 1.0, 0], [0, 0, 0, 1.0]]), 'bad_cov'),
+    (np.diag([1.0, -1.0, 1.0, 1.0]), 'bad_cov'),
+])
+def test_covariance_defect(cov, defect):
+    from formation_planner.estimator import covariance_defect
+    assert covariance_defect(cov) == defect

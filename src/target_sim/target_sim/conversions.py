@@ -6,13 +6,13 @@
   (:func:`encode_target_odom`).
 * Vehicle poses from ``/auvN/odom``: :func:`raw_odom_pose`.
 * Contacts -> ``/auvN/sonar/contacts``: :func:`formation_planner.conversions.contacts_poses`
-  with :class:`~auv_dynamics_sim.conversions.PoseArrayCodec` (PoseArray in
+  with :class:`~auv_common.core.codecs.PoseArrayCodec` (PoseArray in
   ``auvN/base_link``, empty = no detection).
 """
 
 from __future__ import annotations
 
-from auv_dynamics_sim.conversions import OdomCodec, odom_fields, quat_to_yaw, yaw_to_quat
+from auv_common.core.codecs import OdomCodec, odom_fields, quat_to_yaw, yaw_to_quat
 
 
 def raw_odom_pose(buf: bytes) -> tuple[float, float, float]:

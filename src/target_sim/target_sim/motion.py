@@ -30,7 +30,7 @@ from dataclasses import dataclass
 import math
 from numbers import Real
 
-from auv_dynamics_sim.util import check_number, wrap_scalar
+from auv_common.core.util import check_number, wrap_scalar
 
 __all__ = ['TargetConfig', 'validate_target', 'TargetModel', 'MOTION_MODES']
 

@@ -8,10 +8,13 @@ core's ``TargetConfig.mode``; ``mode`` here is the time mode, as on every node).
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+from typing import Any
+
 import math
 
-from auv_dynamics_sim.params import TIME_SPECS, flat_pairs
-from auv_dynamics_sim.params_spec import ParamSpec, validate_flat
+from auv_common.core.params_spec import TIME_SPECS, flat_pairs
+from auv_common.core.params_spec import ParamSpec, validate_flat
 
 SPECS = [
     *TIME_SPECS,
@@ -41,8 +44,18 @@ SPECS = [
 ]
 
 
-def build(flat: dict, source: str = 'target_sim'):
-    """Flat dict -> ``(TargetConfig, SonarConfig, seed, n_vehicles)`` (validated).
+@dataclass(frozen=True)
+class TargetNodeConfig:
+    """What the target node (and the runner's target and sonar) is built from."""
+
+    target: Any          # target_sim.motion.TargetConfig
+    sonar: Any           # target_sim.sonar.SonarConfig
+    seed: int            # scenario seed (sonar noise and detection draws)
+    n_vehicles: int
+
+
+def build(flat: dict, source: str = 'target_sim') -> TargetNodeConfig:
+    """Flat dict -> :class:`TargetNodeConfig` (validated).
 
     Raises
     ------
@@ -67,4 +80,4 @@ def build(flat: dict, source: str = 'target_sim'):
         validate_sonar(sonar)
     except ValueError as exc:
         raise ValueError(f'{source}: {exc}') from None
-    return target, sonar, int(v['seed']), int(v['n_vehicles'])
+    return TargetNodeConfig(target, sonar, int(v['seed']), int(v['n_vehicles']))

@@ -20,8 +20,8 @@ from numbers import Integral, Real
 
 import numpy as np
 
-from auv_dynamics_sim.util import wrap_scalar
-from formation_planner.estimator import Contact
+from auv_common.core.util import wrap_scalar
+from auv_common.core.frames import Contact
 
 __all__ = ['SonarConfig', 'validate_sonar', 'SonarModel', 'Contact']
 

@@ -19,14 +19,20 @@ from __future__ import annotations
 from geometry_msgs.msg import PoseArray
 from nav_msgs.msg import Odometry
 
-from auv_dynamics_sim.base_node import (LOCKSTEP_PUB_QOS, LOCKSTEP_QOS, REJECTED, GraphNode,
-                                        main_for)
-from auv_dynamics_sim.conversions import OdomCodec, PoseArrayCodec, odom_fields
-from formation_planner.conversions import contacts_poses
+from auv_common.core import topics as T
+from auv_common.core.codecs import OdomCodec, PoseArrayCodec, contacts_poses, odom_fields
+from auv_common.core.lockstep import REJECTED
+from auv_common.ros.graph_node import GraphNode
+from auv_common.ros.main import main_for
+from auv_common.ros.qos import LOCKSTEP_PUB_QOS, LOCKSTEP_QOS
 from target_sim import params as P
 from target_sim.conversions import encode_target_odom, raw_odom_pose
 from target_sim.motion import TargetModel
 from target_sim.sonar import SonarModel
+
+
+def _pose(i: int) -> str:
+    return f'pose{i}'
 
 
 class TargetNode(GraphNode):
@@ -34,29 +40,29 @@ class TargetNode(GraphNode):
 
     def __init__(self, namespace: str | None = None, node_name: str = 'target_sim'):
         super().__init__(node_name, P.SPECS, P.build, namespace=namespace)
-        tcfg, scfg, seed, n = self.config
-        self.n_veh = n
-        self.model = TargetModel(tcfg)
-        self.sonar = SonarModel(scfg, seed)
+        cfg = self.config
+        self.n_veh = n = cfg.n_vehicles
+        self.model = TargetModel(cfg.target)
+        self.sonar = SonarModel(cfg.sonar, cfg.seed)
         self.k_next = 0
         self.k_model = 0                # step the target model is at
-        self.poses: dict[int, dict] = {}
-        self.latest: dict[int, tuple] = {}
+        for i in range(n):
+            self.inbox.add(_pose(i))    # a rejected pose holds the vehicle's last good one
+        self.latest: dict[int, tuple] = {}      # realtime
         self._odom = OdomCodec('map', 'target')
         self._contacts = [PoseArrayCodec(f'auv{i}/base_link') for i in range(n)]
-        self.pub_odom = self.create_publisher(Odometry, '/target/odom', LOCKSTEP_PUB_QOS)
+        self.pub_odom = self.create_publisher(Odometry, T.topic('target'), LOCKSTEP_PUB_QOS)
         self.pub_contacts = []
         self.subs = []
         for i in range(n):
-            pub = self.create_publisher(PoseArray, f'/auv{i}/sonar/contacts', LOCKSTEP_PUB_QOS)
-            sub = self.create_subscription(Odometry, f'/auv{i}/odom',
+            pub = self.create_publisher(PoseArray, T.topic('contacts', i), LOCKSTEP_PUB_QOS)
+            sub = self.create_subscription(Odometry, T.topic('odom', i),
                                            lambda m, i=i: self.on_odom(i, m), LOCKSTEP_QOS,
                                            raw=True)
             self.pub_contacts.append(pub)
             self.subs.append(sub)
-            self.expect(pub, consumers=[f'/auv{i}/formation_planner'])
+            self.expect(pub, consumers=T.consumers('contacts', i))
             self.expect(sub, 1)         # dynamics_sim i
-        self.good: dict[int, tuple] = {}        # last good pose per vehicle (lockstep)
         self.history: dict[int, tuple] = {}     # step -> target (x, y) (late vehicles)
         self.served: dict[int, int] = {}        # vehicle -> last step it got contacts
         if not self.realtime:
@@ -67,7 +73,7 @@ class TargetNode(GraphNode):
         self._advance()
 
     def on_odom(self, i: int, msg: bytes) -> None:
-        topic = f'/auv{i}/odom'
+        topic = T.topic('odom', i)
         if self.realtime:
             lk = self.latest.get(i, (-1,))[0]
             k, pose = self.screen(topic, msg, raw_odom_pose, max(lk, 0), frame='map',
@@ -84,35 +90,19 @@ class TargetNode(GraphNode):
             if pose is not REJECTED and k in self.history and not self.alive_at(i, k):
                 self._late_contacts(i, k, pose)
             return
-        got = self.poses.get(k)
-        if got is None:
-            got = self.poses[k] = {}
-        if pose is REJECTED:
-            got.setdefault(i, REJECTED)
-        else:
-            got[i] = pose
+        self.inbox.put(_pose(i), k, pose)
         self._advance()
 
-    def _ready_step(self, k: int) -> bool:
-        got = self.poses.get(k, {})
-        for i in range(self.n_veh):
-            if i in got:
-                if got[i] is REJECTED and i not in self.good:
-                    return False
-            elif self.alive_at(i, k):
-                return False
-        return True
+    def _required(self, k: int) -> list[str]:
+        return [_pose(i) for i in range(self.n_veh) if self.alive_at(i, k)]
 
     def _advance(self) -> None:
-        while self._ready_step(self.k_next):
+        while self.inbox.ready(self.k_next, self._required(self.k_next)):
             k = self.k_next
-            poses = {}
-            for i, pose in self.poses.pop(k, {}).items():
-                if pose is REJECTED:
-                    pose = self.good[i]
-                    self.n_held += 1
-                self.good[i] = pose
-                poses[i] = pose
+            poses = {i: self.inbox.take(_pose(i), k) for i in range(self.n_veh)
+                     if self.inbox.usable(_pose(i), k)}
+            for i in range(self.n_veh):
+                self.inbox.discard(_pose(i), k)
             self._compute(k, poses)
 
     def _late_contacts(self, i: int, k: int, pose) -> None:
@@ -143,15 +133,16 @@ class TargetNode(GraphNode):
         self.step_done(k)
 
     def missing_inputs(self) -> list[str]:
-        got = self.poses.get(self.k_next, {})
-        return [f'/auv{i}/odom @ {self.t_of(self.k_next):.3f} s'
-                for i in range(self.n_veh) if i not in got and self.alive_at(i, self.k_next)]
+        k = self.k_next
+        return [f'{T.topic("odom", i)} @ {self.t_of(k):.3f} s'
+                for i in range(self.n_veh)
+                if not self.inbox.has(_pose(i), k) and self.alive_at(i, k)]
 
     def on_tick(self, k: int) -> None:
         poses = {}
         for i in range(self.n_veh):
             if i not in self.latest:
-                self.n_held += 1
+                self.n_held_realtime += 1
                 continue
             ki, pose = self.latest[i]
             if ki < k - 1:
@@ -160,7 +151,7 @@ class TargetNode(GraphNode):
         self._compute(k, poses)
 
     def diag_values(self) -> list[tuple[str, str]]:
-        return [('buffered_steps', str(len(self.poses)))]
+        return [('buffered_steps', str(self.inbox.buffered()))]
 
 
 def main(args=None) -> int:

@@ -49,33 +49,35 @@ def check_number(owner: str, name: str, v, lo: float | None = None, strict: bool
         raise ValueError(f'{owner}.{name}: expected {kind}{bound}, found {v!r}')
 
 
-def find_config(name: str) -> Path:
-    """Locate a shipped configuration file by name.
+def find_config(name: str, package: str) -> Path:
+    """Locate a shipped configuration file: ``share/<package>/config/<name>``.
 
-    Search order: ``$AUV_CONFIG_DIR``, the workspace's top-level ``config/`` (source or
-    symlink install), then ``share/<pkg>/config`` of a plain colcon install.
+    Search order: ``$AUV_CONFIG_DIR/<name>`` (a user's override), then the package's
+    installed share directory (``ament_index_python.get_package_share_directory``; with
+    ``colcon build --symlink-install`` the file there is a link into ``src/<package>/config``).
 
     Raises
     ------
     FileNotFoundError
-        naming the file and every place that was searched.
+        naming the file, the package and every place that was searched.
     """
     candidates = []
     env = os.environ.get('AUV_CONFIG_DIR')
     if env:
         candidates.append(Path(env) / name)
-    up = Path(__file__).resolve().parents
-    # src/<pkg>/<pkg>/util.py -> workspace root is parents[3]
-    if len(up) > 3:
-        candidates.append(up[3] / 'config' / name)
-    # install/<pkg>/lib/python3.X/site-packages/<pkg>/util.py -> install/<pkg> = parents[4]
-    for pkg in ('auv_bringup', 'auv_dynamics_sim'):
-        if len(up) > 4:
-            candidates.append(up[4] / 'share' / pkg / 'config' / name)
-        if len(up) > 5:
-            candidates.append(up[5] / pkg / 'share' / pkg / 'config' / name)
+    try:
+        from ament_index_python.packages import (PackageNotFoundError,
+                                                 get_package_share_directory)
+        try:
+            candidates.append(Path(get_package_share_directory(package)) / 'config' / name)
+        except PackageNotFoundError:
+            pass
+    except ImportError:
+        pass
     for c in candidates:
         if c.is_file():
             return c
-    raise FileNotFoundError(
-        f'config file {name!r} not found; searched: ' + ', '.join(str(c) for c in candidates))
+    where = ', '.join(str(c) for c in candidates) or 'nothing (no AUV_CONFIG_DIR, package ' \
+        f'{package} not installed: source scripts/env.sh)'
+    raise FileNotFoundError(f'config file {name!r} of package {package} not found; '
+                            f'searched: {where}')

@@ -1,7 +1,8 @@
-"""Messages <-> arrays for the dynamics and clock nodes, and the shared stamp helpers.
+"""The graph's wire format: stamps, headings and the CDR codecs of the lockstep messages.
 
-Pure module (no ROS import at module level), so that the monolithic runner can apply the
-very same wire encoding (:func:`wire_state`) as the graph.
+Pure module (struct and math only, no ROS import), shared by every node, the monolithic
+runner (which applies the very same wire encoding, :func:`wire_state`), the recorder's
+completeness check and the bag analysis.
 
 Stamps: every lockstep message of step k carries ``t_k = k * dt`` as an exact integer
 number of nanoseconds, ``k * dt_ns`` with ``dt_ns = round(dt * 1e9)``; receivers recover
@@ -61,62 +62,6 @@ def quat_to_yaw(z: float, w: float) -> float:
     elif psi <= -math.pi:
         psi += 2.0 * math.pi
     return psi
-
-
-def make_odom(child_frame: str):
-    """A reusable nav_msgs/Odometry with the frames set (``map`` -> ``child_frame``)."""
-    from nav_msgs.msg import Odometry
-    msg = Odometry()
-    msg.header.frame_id = 'map'
-    msg.child_frame_id = child_frame
-    return msg
-
-
-def fill_odom(msg, ns: int, x):
-    """Write state ``x = [u, v, r, X, Y, psi]`` and stamp ``ns`` into ``msg`` (in place)."""
-    u, v, r, X, Y, psi = x
-    set_time(msg.header.stamp, ns)
-    p = msg.pose.pose
-    p.position.x = float(X)
-    p.position.y = float(Y)
-    half = 0.5 * float(psi)
-    p.orientation.z = math.sin(half)
-    p.orientation.w = math.cos(half)
-    t = msg.twist.twist
-    t.linear.x = float(u)
-    t.linear.y = float(v)
-    t.angular.z = float(r)
-    return msg
-
-
-def odom_to_state(msg) -> list:
-    """Odometry -> ``[u, v, r, X, Y, psi]`` (list of floats)."""
-    p = msg.pose.pose
-    t = msg.twist.twist
-    o = p.orientation
-    return [t.linear.x, t.linear.y, t.angular.z, p.position.x, p.position.y,
-            quat_to_yaw(o.z, o.w)]
-
-
-def odom_pose(msg) -> tuple[float, float, float]:
-    """Odometry -> ``(X, Y, psi)``."""
-    p = msg.pose.pose
-    return p.position.x, p.position.y, quat_to_yaw(p.orientation.z, p.orientation.w)
-
-
-def make_clock(ns: int):
-    from rosgraph_msgs.msg import Clock
-    msg = Clock()
-    set_time(msg.clock, ns)
-    return msg
-
-
-def cmd_to_tau(msg) -> tuple[float, float]:
-    """JointState ``[propeller, rudder]`` -> ``(thrust N, rudder rad)``.
-
-    Thrust is ``effort[0]``, the rudder angle ``position[1]`` (INTERFACES.md).
-    """
-    return msg.effort[0], msg.position[1]
 
 
 # ------------------------------------------------------------------------------------------
@@ -331,3 +276,27 @@ def wire_state(x) -> list:
     if _WIRE_ODOM is None:
         _WIRE_ODOM = OdomCodec('map', 'wire')
     return raw_odom_state(_WIRE_ODOM.encode_state(0, x))
+
+
+# ---- sonar contacts (PoseArray in auvN/base_link) ---------------------------------------------
+def contacts_poses(contacts) -> list:
+    """Contacts -> ``[(bx, by, qz, qw), ...]`` for :class:`PoseArrayCodec`: the target's
+    position in the vehicle's FLU frame, orientation = the line of sight about z."""
+    from auv_common.core.frames import contact_to_base_link
+    out = []
+    for c in contacts:
+        bx, by = contact_to_base_link(c.rng, c.rel_bearing)
+        half = 0.5 * math.atan2(by, bx)
+        out.append((bx, by, math.sin(half), math.cos(half)))
+    return out
+
+
+def raw_contacts(buf: bytes, stamp: float) -> list:
+    """Serialized PoseArray -> list of :class:`~auv_common.core.frames.Contact` stamped
+    ``stamp`` (s)."""
+    from auv_common.core.frames import Contact, base_link_to_contact
+    out = []
+    for bx, by in raw_pose_array_xy(buf):
+        rng, rel = base_link_to_contact(bx, by)
+        out.append(Contact(stamp, rng, rel))
+    return out

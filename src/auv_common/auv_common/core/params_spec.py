@@ -235,14 +235,54 @@ def validate_flat(specs: Sequence[ParamSpec], flat: dict, source: str,
     return out
 
 
-def spec_table(specs: Sequence[ParamSpec]) -> str:
-    """A plain-text table of the specs (for docs and ``--help`` style output)."""
-    lines = []
-    for s in specs:
-        rng = ''
-        if s.min is not None or s.max is not None:
-            rng = f' [{s.min if s.min is not None else "-inf"}, ' \
-                  f'{s.max if s.max is not None else "inf"}]'
-        default = 'REQUIRED' if s.required else _show(s.default)
-        lines.append(f'{s.name} ({s.type}{rng}) = {default}: {s.full_description()}')
-    return '\n'.join(lines)
+# ---------------------------------------------------------------------------------------
+# pieces shared by the nodes of every package
+
+MODES = ('lockstep', 'realtime')
+
+INDEX_SPEC = ParamSpec('index', None, 'vehicle index N (the node runs in namespace /auvN)',
+                       type='integer', min=0, max=999)
+TIME_SPECS = [
+    ParamSpec('dt', 0.1, 'fixed step t_k = k dt (scenario time.dt)', 's', min=1e-6,
+              max=10.0),
+    ParamSpec('mode', 'lockstep', 'time mode: lockstep (input-complete barrier) or '
+              'realtime (clock paced by the wall clock, inputs held)', choices=MODES),
+    ParamSpec('wait_for_consumers', True, 'start-up: wait until the graph nodes that read '
+              'this node\'s lockstep outputs are matched, by name; false: any matched reader '
+              'will do (a node run on its own, fed by the player)'),
+]
+
+
+def flat_pairs(values: Sequence[float], name: str) -> tuple:
+    """Flat ``[a0, b0, a1, b1, ...]`` -> ``((a0, b0), (a1, b1), ...)``.
+
+    Raises ValueError naming ``name`` when the length is odd.
+    """
+    vals = [float(v) for v in values]
+    if len(vals) % 2:
+        raise ValueError(f'parameter {name}: expected an even number of values (pairs), '
+                         f'found {len(vals)}')
+    return tuple((vals[i], vals[i + 1]) for i in range(0, len(vals), 2))
+
+
+def coerce_numbers(specs: Sequence[ParamSpec], flat: dict) -> dict:
+    """For generators of params files: ints -> floats where the spec is a double (array).
+
+    YAML ``2`` for a double parameter would be rejected by rclpy (and by
+    :func:`validate_flat`); a generator calls this before writing.  Other values are
+    left alone (a string stays a string and fails validation later).
+    """
+    by_name = {s.name: s for s in specs}
+    out = dict(flat)
+    for k, val in flat.items():
+        s = by_name.get(k)
+        if s is None:
+            continue
+        if s.type == 'double' and isinstance(val, int) and not isinstance(val, bool):
+            out[k] = float(val)
+        elif s.type == 'double_array' and isinstance(val, (list, tuple)) and all(
+                isinstance(e, (int, float)) and not isinstance(e, bool) for e in val):
+            out[k] = [float(e) for e in val]
+        elif hasattr(val, 'tolist'):
+            out[k] = val.tolist()
+    return out

@@ -1,0 +1,1 @@
+"""The graph runtime shared by every node: ``core`` (pure) and ``ros`` (rclpy)."""

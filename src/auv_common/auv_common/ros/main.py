@@ -1,0 +1,186 @@
+"""Running graph nodes: the executor, ``main`` of one node, all nodes in one process.
+
+* Executor: the experimental C++ ``EventsExecutor`` of rclpy (about twice the message rate
+  of the Python ``SingleThreadedExecutor`` here), single-threaded, spun with
+  ``spin_once`` (its ``spin()`` does not serve timers in this Jazzy wheel).  Set
+  ``AUV_EXECUTOR=single`` for the classic executor.
+* Shutdown: rclpy's own signal handler shuts the context down from another thread while
+  a timer may still run on this one (a publisher call then raises ``RCLError: ...
+  context is invalid``; seen in about 3 % of runs).  So rclpy is initialised without
+  signal handlers; SIGINT and SIGTERM only set a flag, the spin loop ends, every timer is
+  cancelled and every node destroyed, and only then does the context go down.
+* All in one process (like a component container): :func:`container_main` creates every
+  node of a ``nodes.txt`` in one process on one executor.  The node classes come from the
+  ``auv_common.components`` entry points each package declares (exe name ->
+  ``module:Class``), so this package names no other package.
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import sys
+from typing import Callable, Iterable, Sequence
+
+import rclpy
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.signals import SignalHandlerOptions
+
+from auv_common.ros.params import ParamError, fatal_line
+
+__all__ = ['make_executor', 'spin_nodes', 'main_for', 'container_main', 'components',
+           'read_nodes_file', 'init_without_signal_handlers']
+
+COMPONENT_GROUP = 'auv_common.components'
+_STOP: list[int] = []
+
+
+def _on_signal(signum, _frame) -> None:
+    _STOP.append(signum)
+
+
+def init_without_signal_handlers(args=None) -> None:
+    """``rclpy.init`` whose SIGINT / SIGTERM only end the spin loop (see the docstring)."""
+    _STOP.clear()
+    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    signal.signal(signal.SIGINT, _on_signal)
+    signal.signal(signal.SIGTERM, _on_signal)
+
+
+def make_executor():
+    kind = os.environ.get('AUV_EXECUTOR', 'events')
+    if kind == 'single':
+        return SingleThreadedExecutor()
+    from rclpy.experimental import EventsExecutor
+    return EventsExecutor()
+
+
+def _stop_timers(nodes) -> None:
+    for n in nodes:
+        for t in list(getattr(n, 'timers', ())):
+            try:
+                t.cancel()
+            except Exception:           # noqa: BLE001 - already gone
+                pass
+
+
+def spin_nodes(nodes: Sequence, until: Iterable | None = None) -> int:
+    """Spin ``nodes`` on one executor until a node in ``until`` (default all) finishes or a
+    signal arrives; returns the exit code of the node that finished (0 otherwise)."""
+    ex = make_executor()
+    for n in nodes:
+        ex.add_node(n)
+    watch = list(until) if until is not None else list(nodes)
+    code = 0
+    try:
+        while rclpy.ok() and not _STOP:
+            done = [n for n in watch if n.done.done()]
+            if done:
+                code = done[0].exit_code
+                break
+            ex.spin_once(timeout_sec=0.25)
+    except ExternalShutdownException:
+        pass
+    finally:
+        _stop_timers(nodes)
+        for n in nodes:
+            ex.remove_node(n)
+        try:
+            ex.shutdown(timeout_sec=0.5)
+        except TypeError:
+            ex.shutdown()
+    return code
+
+
+def _profiled(node) -> int:
+    """Developer aid (``AUV_PROFILE_DIR``): cProfile of the spin loop."""
+    import cProfile
+    pr = cProfile.Profile()
+    try:
+        return pr.runcall(spin_nodes, [node])
+    finally:
+        pr.dump_stats(os.path.join(os.environ['AUV_PROFILE_DIR'],
+                                   node.fqn.strip('/').replace('/', '_') + '.prof'))
+
+
+def main_for(factory: Callable[[], object], args=None) -> int:
+    """Jazzy-style main of one node: init, spin, clean exit; FATAL line + 2 on bad params."""
+    init_without_signal_handlers(args)
+    node = None
+    code = 0
+    try:
+        node = factory()
+        code = _profiled(node) if os.environ.get('AUV_PROFILE_DIR') else spin_nodes([node])
+    except ParamError as exc:
+        fatal_line(exc.fqn, str(exc))
+        node = exc.node
+        code = 2
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return code
+
+
+# ---------------------------------------------------------------------------------------
+# all nodes in one process (like a component container)
+
+def components() -> dict[str, object]:
+    """exe name -> entry point of the node class (group ``auv_common.components``)."""
+    from importlib.metadata import entry_points
+    return {ep.name: ep for ep in entry_points(group=COMPONENT_GROUP)}
+
+
+def read_nodes_file(path: str) -> list[tuple[str, str, str, str]]:
+    """``nodes.txt``: one node per line, ``<pkg> <exe> <namespace or /> <node_name>``."""
+    rows = []
+    with open(path, encoding='utf-8') as fh:
+        for line in fh:
+            line = line.split('#', 1)[0].strip()
+            if line:
+                pkg, exe, ns, name = line.split()[:4]
+                rows.append((pkg, exe, ns, name))
+    return rows
+
+
+def container_main(argv: Sequence[str] | None = None) -> int:
+    """All graph nodes of a ``nodes.txt`` in this process, on one executor.
+
+    Usage: ``graph_container NODES_TXT --ros-args --params-file P``.  Nodes whose exe is
+    not a registered component (e.g. the recorder) are skipped (the launcher runs them
+    as processes).  Ends when the sim clock finishes.
+    """
+    argv = list(sys.argv[1:] if argv is None else argv)
+    if not argv or argv[0].startswith('-'):
+        print('usage: graph_container NODES_TXT --ros-args --params-file PARAMS',
+              file=sys.stderr)
+        return 1
+    rows = read_nodes_file(argv[0])
+    registry = components()
+    init_without_signal_handlers([sys.argv[0]] + argv[1:])
+    nodes: list = []
+    code = 0
+    try:
+        for _pkg, exe, ns, name in rows:
+            if exe in registry:
+                cls = registry[exe].load()
+                nodes.append(cls(namespace=None if ns == '/' else ns, node_name=name))
+        clocks = [n for n in nodes if n.get_name() == 'sim_clock']
+        code = spin_nodes(nodes, until=clocks or None)
+    except ParamError as exc:
+        fatal_line(exc.fqn, str(exc))
+        nodes.append(exc.node)
+        code = 2
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        for n in nodes:
+            n.destroy_node()
+        rclpy.try_shutdown()
+    return code
+
+
+if __name__ == '__main__':
+    sys.exit(container_main())

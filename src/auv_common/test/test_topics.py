@@ -1,0 +1,33 @@
+"""The topic table: consumers, per-step topics, the graph's nodes, and docs/INTERFACES.md."""
+
+from pathlib import Path
+
+from auv_common.core import topics as T
+
+ROOT = Path(__file__).resolve().parents[3]
+
+
+def test_consumers_of_each_lockstep_topic():
+    assert T.consumers('odom', 2) == ['/auv2/lq_controller', '/auv2/formation_planner',
+                                      '/target_sim', '/sim_clock']
+    assert T.consumers('odom', 2, lockstep=False) == ['/auv2/lq_controller',
+                                                      '/auv2/formation_planner', '/target_sim']
+    assert T.consumers('cmd', 0) == ['/auv0/dynamics_sim', '/sim_clock']
+    assert T.consumers('packet', 1, 3) == ['/auv0/formation_planner', '/auv2/formation_planner']
+    assert T.consumers('contacts', 4) == ['/auv4/formation_planner']
+
+
+def test_per_step_and_lockstep_topics():
+    per_step = T.per_step_topics(2)
+    assert '/clock' in per_step and '/target/odom' in per_step
+    assert {'/auv1/odom', '/auv1/cmd', '/auv1/reference', '/auv1/sonar/contacts',
+            '/acomms/auv1/state'} <= set(per_step)
+    assert '/auv0/mode' not in per_step and '/auv0/mode' in T.lockstep_topics(2)
+    assert T.expected_nodes(1, ('/recorder',)) == [
+        '/auv0/dynamics_sim', '/auv0/lq_controller', '/auv0/formation_planner',
+        '/target_sim', '/recorder']
+
+
+def test_interfaces_document_shows_the_table():
+    doc = (ROOT / 'docs' / 'INTERFACES.md').read_text()
+    assert T.markdown_table() in doc, 'regenerate: python -m auv_common.core.topics'
