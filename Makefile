@@ -5,16 +5,28 @@ PYTHON ?= python3.11
 VENV := .venv
 VENV_STAMP := $(VENV)/.installed
 BUILD_STAMP := install/.built
-SOURCES := $(shell find src -type f \( -name '*.py' -o -name 'package.xml' -o -name 'setup.cfg' \) -not -path '*/test/*' 2>/dev/null) $(wildcard config/*.yaml)
+SOURCES := $(shell find src -type f \( -name '*.py' -o -name 'package.xml' -o -name 'setup.cfg' \
+  -o -name '*.msg' -o -name '*.srv' -o -name '*.action' -o -name 'CMakeLists.txt' \) \
+  -not -path '*/test/*' 2>/dev/null) $(wildcard config/*.yaml)
+# CMake args of the interface packages (ament_cmake + rosidl; ament_python packages ignore
+# them): the venv's python, its copied headers and numpy (scripts/bootstrap_rosidl.sh),
+# no ament_lint test set-up.  Absolute paths: CMake runs in build/<pkg>.
+ROSIDL_CMAKE_ARGS = -DPython3_EXECUTABLE=$(CURDIR)/$(VENV)/bin/python3 \
+  -DPython3_INCLUDE_DIR=$(CURDIR)/$(VENV)/include/python3.11 \
+  -DPython3_NumPy_INCLUDE_DIR=$(CURDIR)/$(VENV)/lib/python3.11/site-packages/numpy/_core/include \
+  -DBUILD_TESTING=OFF
 ENV := source scripts/env.sh
 
 .PHONY: all venv build run test bench clean
 
 all: build
 
-$(VENV_STAMP): requirements.txt
+# bootstrap_rosidl.sh after pip: Python headers into the venv, the message wheels' CMake
+# exports made relocatable (a reinstalled wheel brings their foreign paths back).
+$(VENV_STAMP): requirements.txt scripts/bootstrap_rosidl.sh
 	@test -x $(VENV)/bin/python || $(PYTHON) -m venv $(VENV)
 	$(VENV)/bin/python -m pip install --quiet --disable-pip-version-check -r requirements.txt
+	bash scripts/bootstrap_rosidl.sh $(VENV)
 	@touch $@
 
 venv: $(VENV_STAMP)
@@ -22,6 +34,7 @@ venv: $(VENV_STAMP)
 $(BUILD_STAMP): $(VENV_STAMP) $(SOURCES)
 	source $(VENV)/bin/activate && export AMENT_PREFIX_PATH=$(CURDIR)/$(VENV) && \
 	  colcon --log-base log build --symlink-install --event-handlers console_cohesion- summary- \
+	    --cmake-args $(ROSIDL_CMAKE_ARGS) \
 	  > log/colcon-build.out 2>&1 || { cat log/colcon-build.out; exit 1; }
 	@touch $@
 
