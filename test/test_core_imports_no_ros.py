@@ -38,6 +38,8 @@ CORE_MODULES = (
     'auv_lq_controller.params',
     'formation_planner.params',
     'target_sim.params',
+    'auv_common.core.cdr',
+    'auv_common.core.acoustic',
 )
 
 _PROBE = r"""

@@ -1,0 +1,1 @@
+"""Pure modules (standard library only: no rclpy, no message packages)."""

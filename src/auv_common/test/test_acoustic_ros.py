@@ -1,0 +1,168 @@
+"""auv_common.core.acoustic against ROS: the generated auv_interfaces classes (rclpy
+serialization), the bag schema (mcap_ros2, rosbags) and the type hashes (tf2_msgs).
+
+Byte equality with rclpy is no test (Fast CDR leaves its padding bytes uninitialised):
+our bytes are decoded by rclpy into the generated class and compared with the message
+built field by field, and rclpy's bytes are decoded by ours.
+"""
+
+import json
+import random
+import sys
+from pathlib import Path
+
+import pytest
+from rclpy.serialization import deserialize_message, serialize_message
+
+from auv_common.core import acoustic as A
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from acoustic_samples import (delivery_as_received, delivery_from_msg, delivery_msg,  # noqa: E402
+                              packet_from_msg, packet_msg, random_delivery, random_packet,
+                              as_received)
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[3] / 'test'))   # project test helpers
+from proc_utils import ros_context, to_plain, unique_domain_id  # noqa: E402
+
+DELIVERY = 'auv_interfaces/msg/AcousticDelivery'
+# ROS 2 Jazzy's type hash of tf2_msgs/msg/TFMessage (what every Jazzy system announces)
+ROS_JAZZY_TFMESSAGE_HASH = \
+    'RIHS01_e369d0f05a23ae52508854b66f6aa0437f3449d652e8cbf22d5abe85d020f087'
+
+
+def _sizes(rng):
+    return [0, 0, 1, 30] + list(range(1, 31)) + [rng.randint(0, 30) for _ in range(30)]
+
+
+def test_our_packets_deserialize_into_the_generated_class():
+    from auv_interfaces.msg import AcousticPacket
+    rng = random.Random(11)
+    for _ in range(300):
+        p = random_packet(rng)
+        msg = deserialize_message(A.encode_packet(p), AcousticPacket)
+        assert msg == packet_msg(p)
+        assert packet_from_msg(msg) == as_received(p)
+
+
+def test_our_deliveries_deserialize_into_the_generated_class():
+    from auv_interfaces.msg import AcousticDelivery
+    rng = random.Random(12)
+    for n in _sizes(rng):
+        d = random_delivery(rng, n)
+        msg = deserialize_message(A.encode_delivery(d.stamp_ns, d.receiver, d.packets),
+                                  AcousticDelivery)
+        assert msg == delivery_msg(d), f'{n} packets'
+        assert len(msg.packets) == n
+        assert delivery_from_msg(msg) == delivery_as_received(d)
+
+
+def test_rclpy_serialized_messages_decode_with_ours():
+    rng = random.Random(13)
+    for _ in range(300):
+        p = random_packet(rng)
+        assert A.decode_packet(serialize_message(packet_msg(p))) == as_received(p)
+    for n in _sizes(rng):
+        d = random_delivery(rng, n)
+        assert A.decode_delivery(serialize_message(delivery_msg(d))) == \
+            delivery_as_received(d), f'{n} packets'
+
+
+def test_constants_match_the_message():
+    from auv_interfaces.msg import AcousticPacket
+    assert (A.MODE_SEARCH, A.MODE_TRACK) == (AcousticPacket.MODE_SEARCH,
+                                             AcousticPacket.MODE_TRACK)
+
+
+# ---- bags: what the recorder stores ----------------------------------------------------------
+def test_schema_text_of_the_recorder():
+    from auv_bringup import bag
+    encoding, text = bag.message_definition(DELIVERY)
+    assert encoding == 'ros2msg'
+    sections = text.split('\n' + '=' * 80 + '\n')
+    assert [s.split('\n', 1)[0] for s in sections[1:]] == [
+        'MSG: auv_interfaces/AcousticPacket', 'MSG: auv_interfaces/TargetEstimate',
+        'MSG: builtin_interfaces/Time', 'MSG: geometry_msgs/Point', 'MSG: geometry_msgs/Pose',
+        'MSG: geometry_msgs/Quaternion', 'MSG: geometry_msgs/Twist', 'MSG: geometry_msgs/Vector3',
+        'MSG: std_msgs/Header']
+
+
+@pytest.fixture(scope='module')
+def delivery_bag(tmp_path_factory):
+    """A bag written by the recorder's BagWriter with deliveries encoded by our codec."""
+    from auv_bringup.bag import BagWriter
+    rng = random.Random(14)
+    sent = [random_delivery(rng, n) for n in [0, 1, 2, 30] + [rng.randint(0, 30)
+                                                             for _ in range(12)]]
+    path = tmp_path_factory.mktemp('bags') / 'acomms'
+    with BagWriter(path) as writer:
+        writer.add_topic('/acomms/auv1/delivery', DELIVERY)
+        for k, d in enumerate(sent):
+            writer.write('/acomms/auv1/delivery',
+                         A.encode_delivery(d.stamp_ns, d.receiver, d.packets), 1000 + k)
+    return path, [to_plain(delivery_msg(d)) for d in sent]
+
+
+def test_mcap_ros2_decodes_deliveries_from_the_stored_schema(delivery_bag):
+    from mcap.reader import make_reader
+    from mcap_ros2.decoder import DecoderFactory
+    path, expected = delivery_bag
+    with open(path / 'acomms_0.mcap', 'rb') as f:
+        reader = make_reader(f, decoder_factories=[DecoderFactory()])
+        got = [to_plain(m) for _, _, _, m in reader.iter_decoded_messages()]
+    assert got == expected
+
+
+def test_rosbags_decodes_deliveries_from_the_stored_schema(delivery_bag):
+    from rosbags.rosbag2 import Reader
+    from rosbags.typesys import Stores, get_types_from_msg, get_typestore
+    from auv_bringup.bag import type_description_hash
+    path, expected = delivery_bag
+    store = get_typestore(Stores.EMPTY)        # types only from the definition in the bag
+    with Reader(path) as reader:
+        (conn,) = reader.connections
+        store.register(get_types_from_msg(conn.msgdef.data, conn.msgtype))
+        got = [to_plain(store.deserialize_cdr(data, conn.msgtype))
+               for _, _, data in reader.messages()]
+    assert got == expected
+    # the stored text describes exactly the built type: rosbags' hash of it = the built one
+    assert store.hash_rihs01(DELIVERY) == type_description_hash(DELIVERY) != ''
+
+
+# ---- type hashes ----------------------------------------------------------------------------
+def _installed_hash(full: str) -> str:
+    from ament_index_python.packages import get_package_share_directory
+    pkg, kind, name = full.split('/')
+    with open(Path(get_package_share_directory(pkg)) / kind / f'{name}.json') as f:
+        hashes = {h['type_name']: h['hash_string'] for h in json.load(f)['type_hashes']}
+    return hashes[full]
+
+
+def test_tfmessage_hash_is_ros_jazzys():
+    assert _installed_hash('tf2_msgs/msg/TFMessage') == ROS_JAZZY_TFMESSAGE_HASH
+    # an independent computation: rosbags' own copy of ROS 2 Jazzy's types
+    from rosbags.typesys import Stores, get_typestore
+    jazzy = get_typestore(Stores.ROS2_JAZZY)
+    for full in ('tf2_msgs/msg/TFMessage', 'tf2_msgs/msg/TF2Error'):
+        assert _installed_hash(full) == jazzy.hash_rihs01(full), full
+
+
+def test_typesupport_announces_the_same_hashes():
+    """The hash the rmw announces for a publisher (from the C typesupport) = the .json's."""
+    from auv_interfaces.msg import AcousticDelivery, AcousticPacket, TargetEstimate
+    from tf2_msgs.msg import TFMessage
+    import rclpy
+    types = {'tf2_msgs/msg/TFMessage': TFMessage, DELIVERY: AcousticDelivery,
+             'auv_interfaces/msg/AcousticPacket': AcousticPacket,
+             'auv_interfaces/msg/TargetEstimate': TargetEstimate}
+    with ros_context(unique_domain_id()) as ctx:
+        node = rclpy.create_node('hash_probe', context=ctx)
+        try:
+            for i, cls in enumerate(types.values()):
+                node.create_publisher(cls, f'/hash_probe/t{i}', 1)
+            for i, full in enumerate(types):
+                (info,) = node.get_publishers_info_by_topic(f'/hash_probe/t{i}')
+                assert info.topic_type == full
+                assert str(info.topic_type_hash) == _installed_hash(full), full
+        finally:
+            node.destroy_node()
+    assert _installed_hash('tf2_msgs/msg/TFMessage') == ROS_JAZZY_TFMESSAGE_HASH
