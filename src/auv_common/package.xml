@@ -15,6 +15,10 @@
   <exec_depend>python3-numpy</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
+  <test_depend>auv_interfaces</test_depend>
+  <test_depend>tf2_msgs</test_depend>
+  <!-- the acoustic codec tests also read the bag schema text of the bag package; not
+       declared, so that the bag package can depend on auv_common without a cycle -->
 
   <export>
     <build_type>ament_python</build_type>
