@@ -68,7 +68,8 @@ def test_topics_and_types(run1):
     types = run1.probe.topic_types()
     want = {'/clock': 'rosgraph_msgs/msg/Clock', '/target/odom': 'nav_msgs/msg/Odometry',
             '/diagnostics': 'diagnostic_msgs/msg/DiagnosticArray',
-            '/sim/ready': 'std_msgs/msg/String', '/sim/status': 'std_msgs/msg/String'}
+            '/sim/ready': 'std_msgs/msg/String', '/sim/status': 'std_msgs/msg/String',
+            '/tf': 'tf2_msgs/msg/TFMessage'}
     for i in range(N_VEH):
         want.update({
             f'/auv{i}/odom': 'nav_msgs/msg/Odometry',
@@ -78,8 +79,9 @@ def test_topics_and_types(run1):
             f'/auv{i}/mode': 'std_msgs/msg/String',
             f'/auv{i}/lq/gain': 'std_msgs/msg/Float64MultiArray',
             f'/auv{i}/lq/operating_point': 'std_msgs/msg/Float64MultiArray',
-            f'/acomms/auv{i}/state': 'nav_msgs/msg/Odometry',
-            f'/acomms/auv{i}/target': 'nav_msgs/msg/Odometry'})
+            f'/auv{i}/formation/markers': 'visualization_msgs/msg/MarkerArray',
+            f'/acomms/auv{i}/state': 'auv_interfaces/msg/AcousticPacket'})
+    assert not any(t.endswith('/target') and t.startswith('/acomms') for t in types)
     for topic, typ in want.items():
         assert types.get(topic) == [typ], (topic, types.get(topic))
 
@@ -268,7 +270,11 @@ def test_barrier_timeout_names_the_missing_input(s1_params, tmp_path):
         victim.send_signal(signal.SIGKILL)
         assert g.clock_proc.wait(timeout=60.0) == 1, g.clock_proc.describe()
         out = g.clock_proc.output()
-        assert 'barrier timeout: step' in out and 'for /auv1/cmd stamped' in out, out
+        # the missing list names auv1 (under load another vehicle may still be computing
+        # the same step when the timeout strikes: it is named too)
+        import re
+        assert re.search(r'barrier timeout: step \d+ \(t = [\d.]+ s\) waited [\d.]+ s for '
+                         r'(/auv\d/cmd, )*/auv1/cmd(, /auv\d/cmd)* stamped [\d.]+ s', out), out
 
 
 # ---- start-up errors ----------------------------------------------------------------------

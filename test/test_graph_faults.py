@@ -199,6 +199,7 @@ class Fuzzer:
         from nav_msgs.msg import Odometry
         from rclpy.context import Context
         from rosgraph_msgs.msg import Clock
+        from auv_interfaces.msg import AcousticPacket
         from sensor_msgs.msg import JointState
 
         from auv_common.ros.graph_node import LOCKSTEP_QOS
@@ -215,13 +216,14 @@ class Fuzzer:
         self.sent = {}
         self.node.create_subscription(Clock, '/clock', self._on_clock, LOCKSTEP_QOS)
         self.node.create_subscription(DiagnosticArray, '/diagnostics', self._on_diag, 100)
-        self.T = {'JointState': JointState, 'Odometry': Odometry, 'PoseArray': PoseArray}
+        self.T = {'JointState': JointState, 'Odometry': Odometry, 'PoseArray': PoseArray,
+                  'AcousticPacket': AcousticPacket}
         self.pubs = []
         for i in range(n):
             for topic, kind in ((f'/auv{i}/cmd', 'JointState'), (f'/auv{i}/odom', 'Odometry'),
                                 (f'/auv{i}/reference', 'Odometry'),
                                 (f'/auv{i}/sonar/contacts', 'PoseArray'),
-                                (f'/acomms/auv{i}/state', 'Odometry')):
+                                (f'/acomms/auv{i}/state', 'AcousticPacket')):
                 self.pubs.append((topic, kind, self.node.create_publisher(
                     self.T[kind], topic, LOCKSTEP_QOS)))
 
@@ -238,7 +240,8 @@ class Fuzzer:
     def _stamp(self, msg, defect):
         r = self.rng
         # lockstep: steps ahead of the last /clock seen -- the graph moves on while the
-        # message is in flight (~300 steps/s), a stamp it has passed is only ever 'past',
+        # message is in flight (~300 steps/s; a CPU-starved fuzzer lags further), a stamp
+        # it has passed is only ever 'past',
         # one ahead (well inside FUTURE_STEPS) reaches the content checks; realtime: the
         # current tick (2 ahead is already 'future' there)
         k = self.k + r.randint(*self.ahead)
@@ -270,7 +273,7 @@ class Fuzzer:
         if kind == 'PoseArray':
             defects += ['empty_past']
         if topic.startswith('/acomms'):
-            defects += ['cov', 'mode']
+            defects += ['cov', 'mode', 'sender']
         d = r.choice(defects)
         self._stamp(msg, 'past' if d == 'empty_past' else d)
         val = self._bad(d)
@@ -284,6 +287,8 @@ class Fuzzer:
                 msg.effort = [1.0, 2.0, 3.0]
             elif d == 'empty':
                 msg.name, msg.position, msg.effort = [], [], []
+        elif kind == 'AcousticPacket':
+            self._packet(msg, d, val, int(topic.split('/')[2][3:]))
         elif kind == 'Odometry':
             msg.header.frame_id = 'wrong_frame' if d == 'frame' else 'map'
             msg.child_frame_id = 'x' * r.randint(0, 40)
@@ -309,14 +314,6 @@ class Fuzzer:
                     c = [0.0] * 36
                     c[r.randrange(36)] = val
                     msg.twist.covariance = c
-            if d == 'cov':              # random packet covariance contents (4x4 used)
-                c = [r.uniform(-1e3, 1e3) for _ in range(36)]
-                c[33] = 1.0             # 'cov present' flag of the payload
-                msg.twist.covariance = c
-            if d == 'mode':
-                c = [0.0] * 36
-                c[30] = r.choice((7.0, -3.0, 1e6))
-                msg.pose.covariance = c
         else:
             msg.header.frame_id = 'nowhere' if d == 'frame' else topic.split('/')[1] + '/base_link'
             from geometry_msgs.msg import Pose
@@ -333,6 +330,36 @@ class Fuzzer:
                     ps[0].position.x = val
                 msg.poses = ps
         return msg, d
+
+    def _packet(self, msg, d, val, sender):
+        """An AcousticPacket with defect ``d`` (a field NaN / Inf / absurd, a wrong frame,
+        mode or sender, a random covariance)."""
+        r = self.rng
+        msg.header.frame_id = 'wrong_frame' if d == 'frame' else 'map'
+        msg.sender = r.choice((sender + 1, 999)) if d == 'sender' else sender
+        msg.mode = r.choice((7, 200)) if d == 'mode' else r.choice((0, 1))
+        msg.pose.position.x, msg.pose.position.y = r.uniform(-200, 200), r.uniform(-200, 200)
+        msg.pose.orientation.w = 1.0
+        msg.twist.linear.x = 1.5
+        t = msg.target
+        t.valid = r.random() < 0.7
+        t.position.x, t.position.y = r.uniform(-200, 200), r.uniform(-200, 200)
+        t.covariance_known = d == 'cov' or r.random() < 0.3
+        c = [r.uniform(-1e3, 1e3) for _ in range(16)] if d == 'cov' else [0.0] * 16
+        if d in ('nan', 'inf', 'huge'):
+            field = r.choice(('px', 'u', 'r', 'tx', 'cov'))
+            if field == 'px':
+                msg.pose.position.x = val
+            elif field == 'u':
+                msg.twist.linear.x = val
+            elif field == 'r':
+                msg.twist.angular.z = val
+            elif field == 'tx':
+                t.valid, t.position.x = True, val
+            else:
+                t.valid, t.covariance_known = True, True
+                c[r.randrange(16)] = val
+        t.covariance = c
 
     def burst(self, count):
         for _ in range(count):
@@ -370,7 +397,7 @@ def test_fuzzed_inputs_rejected_and_counted(tmp_path, mode):
                           rtf=rtf)
     with GraphRun(params, tmp_path / 'g', probe=False, linger=60.0) as g:
         fz = Fuzzer(g.domain_id, N_VEH, g.dt,
-                    ahead=(20, 200) if mode == 'lockstep' else (0, 1))
+                    ahead=(50, 3000) if mode == 'lockstep' else (0, 1))
         try:
             t0 = time.monotonic()
             while time.monotonic() - t0 < FUZZ_S and 'DONE' not in g.clock_proc.stdout_text():

@@ -233,10 +233,10 @@ def test_heading_round_trip(psi):
 
 @pytest.mark.parametrize('est', [
     None,
-    dict(stamp=1.2, x=3.0, y=4.0),
-    dict(stamp=1.2, x=3.0, y=4.0, heading=0.7, speed=1.5),
-    dict(stamp=1.2, x=3.0, y=4.0, heading=None, speed=0.0),
-    dict(stamp=2.5, x=-3.0, y=4.5, heading=-2.9, speed=1.2,
+    dict(stamp=24 * 0.05, x=3.0, y=4.0),            # on the step grid: k * dt exactly
+    dict(stamp=24 * 0.05, x=3.0, y=4.0, heading=0.7, speed=1.5),
+    dict(stamp=1.23456, x=3.0, y=4.0, heading=None, speed=0.0),     # off the grid
+    dict(stamp=50 * 0.05, x=-3.0, y=4.5, heading=-2.9, speed=1.2,
          cov=np.arange(16.0).reshape(4, 4) / 7.0),
 ])
 @pytest.mark.parametrize('mode', ['search', 'track'])
@@ -246,7 +246,7 @@ def test_acoustic_packet_round_trip(est, mode):
     from formation_planner.planner import PeerMessage
     target = TargetEstimate(**est) if est is not None else None
     msg = PeerMessage(2, 3.4, [1.0, 0.1, 0.01, 5.0, -6.0, 1.1], mode, target)
-    got = GraphWire().peer(msg)
+    got = GraphWire(0.05).peer(msg)
     assert (got.index, got.stamp, got.mode) == (2, 3.4, mode)
     np.testing.assert_array_equal(got.state[:5], msg.state[:5])
     if target is None:
@@ -265,9 +265,41 @@ def test_contacts_round_trip():
     from formation_planner.conversions import GraphWire
     from formation_planner.estimator import Contact
     cs = [Contact(1.0, 30.0, 0.4), Contact(1.0, 12.0, -2.0)]
-    got = GraphWire().contacts(cs, 1.0)
+    got = GraphWire(0.05).contacts(cs, 1.0)
     for a, b in zip(got, cs):
         assert a.stamp == b.stamp
         assert a.rng == pytest.approx(b.rng, rel=1e-15)
         assert a.rel_bearing == pytest.approx(b.rel_bearing, abs=1e-15)
-    assert GraphWire().contacts([], 1.0) == []
+    assert GraphWire(0.05).contacts([], 1.0) == []
+
+
+def test_tf_codec_matches_rclpy():
+    from rclpy.serialization import deserialize_message
+    from tf2_msgs.msg import TFMessage
+    buf = C.encode_tf(3_250_000_000, [('map', 'auv3/base_link', 12.5, -4.0, 2.9),
+                                      ('map', 'target', -1.0, 0.5, -0.3)])
+    msg = deserialize_message(buf, TFMessage)
+    assert [(t.header.frame_id, t.child_frame_id) for t in msg.transforms] == [
+        ('map', 'auv3/base_link'), ('map', 'target')]
+    t = msg.transforms[0]
+    assert (t.header.stamp.sec, t.header.stamp.nanosec) == (3, 250_000_000)
+    assert (t.transform.translation.x, t.transform.translation.y,
+            t.transform.translation.z) == (12.5, -4.0, 0.0)
+    r = t.transform.rotation
+    assert C.quat_to_yaw(r.z, r.w) == pytest.approx(2.9, abs=1e-15) and r.x == r.y == 0.0
+    assert deserialize_message(C.encode_tf(0, []), TFMessage).transforms == []
+
+
+def test_formation_markers():
+    from visualization_msgs.msg import Marker
+    from formation_planner.markers import formation_markers
+    from formation_planner.planner import FormationPlanner, PlannerConfig
+    p = FormationPlanner(PlannerConfig(), 1)
+    out = p.step(0.0, [1.5, 0, 0, 0.0, -10.0, 1.57], [], {})
+    ma = formation_markers(1, 50_000_000, [1.5, 0, 0, 0.0, -10.0, 1.57], out)
+    kinds = [m.type for m in ma.markers]
+    assert kinds == [Marker.SPHERE, Marker.LINE_STRIP, Marker.TEXT_VIEW_FACING, Marker.CYLINDER]
+    assert all(m.header.frame_id == 'map' and m.ns == 'auv1' for m in ma.markers)
+    assert ma.markers[0].pose.position.x == out.x_ref[3]
+    assert ma.markers[3].action == Marker.DELETE          # no target estimate yet
+    assert 'auv1 slot' in ma.markers[2].text

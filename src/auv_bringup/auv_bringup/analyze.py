@@ -74,7 +74,6 @@ DEFAULT_W = 10.0      # m, config/scenario*.yaml
 VEHICLE_TOPIC = re.compile(r'^/auv(\d+)/(odom|cmd|reference|mode)$')
 # the acoustic packet carries the sender's mode with the stamp of its step
 PACKET_TOPIC = re.compile(r'^/acomms/auv(\d+)/state$')
-PACKET_MODE_INDEX = 30          # pose.covariance[30]: mode code (formation_planner.conversions)
 TARGET_TOPIC = '/target/odom'
 CLOCK_TOPIC = '/clock'
 RUNNER_FILE = 'histories.npz'
@@ -204,9 +203,8 @@ def histories_from_messages(messages: Iterable[tuple[str, int, Any]], *,
         try:
             pm = PACKET_TOPIC.match(topic)
             if pm is not None:
-                code = float(msg.pose.covariance[PACKET_MODE_INDEX])
                 packet_modes.append((int(pm.group(1)), stamp_ns(msg.header.stamp),
-                                     1 if code == 1.0 else 0))
+                                     1 if int(msg.mode) == 1 else 0))
                 continue
             if topic == TARGET_TOPIC:
                 target[stamp_ns(msg.header.stamp)] = odom_to_target(msg)

@@ -107,7 +107,7 @@ class _Run:
         self.W = None
         if wire:
             from formation_planner.conversions import GraphWire
-            self.W = GraphWire()
+            self.W = GraphWire(sc.dt)
 
     def step(self, k: int) -> None:
         """Step k: sonar, planners, controllers for every vehicle, then the integration."""

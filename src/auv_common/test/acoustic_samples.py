@@ -58,7 +58,7 @@ def random_delivery(rng: random.Random, n_packets: int, extremes: bool = True) -
 
 def wire_heading(psi: float) -> float:
     """What a receiver reads for heading psi (as OdomCodec / quat_to_yaw do)."""
-    from auv_dynamics_sim.conversions import quat_to_yaw, yaw_to_quat
+    from auv_common.core.codecs import quat_to_yaw, yaw_to_quat
     return quat_to_yaw(*yaw_to_quat(psi))
 
 
@@ -116,7 +116,7 @@ def delivery_msg(d: Delivery, frame_id: str = 'map'):
 
 def packet_from_msg(m) -> Packet:
     """A generated AcousticPacket -> :class:`Packet`, field by field (the reference decoder)."""
-    from auv_dynamics_sim.conversions import quat_to_yaw
+    from auv_common.core.codecs import quat_to_yaw
     t = m.target
     target = None
     if t.valid:

@@ -61,7 +61,7 @@ def test_numpy_inputs():
                                  -7.0, 100.0, 2 * math.pi, -2 * math.pi])
 def test_heading_through_the_quaternion(psi):
     """Read back as 2 atan2(qz, qw) in (-pi, pi], bit for bit as OdomCodec does."""
-    from auv_dynamics_sim.conversions import OdomCodec, raw_odom_state
+    from auv_common.core.codecs import OdomCodec, raw_odom_state
     p = A.Packet(0, 0, 0, 0, 0, (0.0, 0.0), (1.0, 0.0, 0.0, 0.0, 0.0, psi))
     got = A.decode_packet(A.encode_packet(p)).state[5]
     assert -math.pi < got <= math.pi

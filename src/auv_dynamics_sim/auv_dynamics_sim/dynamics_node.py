@@ -22,13 +22,14 @@ from __future__ import annotations
 from nav_msgs.msg import Odometry
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
+from tf2_msgs.msg import TFMessage
 
 from auv_common.core import topics as T
-from auv_common.core.codecs import OdomCodec, raw_cmd, raw_step
+from auv_common.core.codecs import OdomCodec, encode_tf, raw_cmd, raw_step
 from auv_common.core.lockstep import REJECTED
 from auv_common.ros.graph_node import GraphNode
 from auv_common.ros.main import main_for
-from auv_common.ros.qos import LOCKSTEP_PUB_QOS, LOCKSTEP_QOS
+from auv_common.ros.qos import LOCKSTEP_PUB_QOS, LOCKSTEP_QOS, TF_QOS
 from auv_dynamics_sim import params as P
 from auv_dynamics_sim.model import rk4_step
 
@@ -49,6 +50,9 @@ class DynamicsNode(GraphNode):
         self.k_cmd = -1                 # realtime: stamp (step) of the latest command
         self._odom = OdomCodec('map', f'auv{i}/base_link')
         self.pub_odom = self.create_publisher(Odometry, 'odom', LOCKSTEP_PUB_QOS)
+        self.frame = f'auv{i}/base_link'
+        self.pub_tf = (self.create_publisher(TFMessage, T.topic('tf'), TF_QOS)
+                       if self.flat['publish_tf'] else None)
         self.sub_cmd = self.create_subscription(JointState, 'cmd', self.on_cmd, LOCKSTEP_QOS,
                                                 raw=True)
         self.expect(self.pub_odom, consumers=T.consumers('odom', i, lockstep=not self.realtime))
@@ -92,8 +96,11 @@ class DynamicsNode(GraphNode):
             self._publish(k)
 
     def _publish(self, k: int) -> None:
-        msg = self._odom.encode_state(k * self.dt_ns, self.x)
-        self.publish_kept(self._late, msg)
+        ns = k * self.dt_ns
+        self.publish_kept(self._late, self._odom.encode_state(ns, self.x))
+        if self.pub_tf is not None:
+            self.pub_tf.publish(encode_tf(ns, [('map', self.frame, self.x[3], self.x[4],
+                                                self.x[5])]))
         self.k_next = k + 1
         self.step_done(k)
 

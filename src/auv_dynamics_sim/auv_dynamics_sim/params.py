@@ -51,7 +51,8 @@ SPECS = [INDEX_SPEC, *TIME_SPECS,
          ParamSpec('substeps', 1, 'RK4 sub-steps per step (auvProc.m ii)', min=1, max=1000),
          *VEHICLE_SPECS,
          ParamSpec('initial_state', [0.0] * 6,
-                   'state at t = 0: [u m/s, v m/s, r rad/s, X m, Y m, psi rad]', length=6)]
+                   'state at t = 0: [u m/s, v m/s, r rad/s, X m, Y m, psi rad]', length=6),
+         ParamSpec('publish_tf', True, 'publish map -> auvN/base_link on /tf every step')]
 
 CLOCK_SPECS = [
     ParamSpec('dt', 0.1, 'fixed step of /clock, t_k = k dt', 's', min=1e-6, max=10.0),

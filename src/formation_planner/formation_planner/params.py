@@ -44,6 +44,8 @@ SPECS = [
               length=2),
     ParamSpec('default_target_speed', 1.5, 'u_ref in track mode while the target speed is '
               'unknown', 'm/s', min=0.0),
+    ParamSpec('viz_period', 10, 'steps between the formation markers on '
+              'formation/markers (0 = none)', min=0),
     ParamSpec('u_max', 0.0, 'rated speed: the speed reference never exceeds it (0 = no '
               'limit)', 'm/s', min=0.0),
     ParamSpec('lookahead', 0.0, 'look-ahead distance of the heading law (eq 6.12 reading; '

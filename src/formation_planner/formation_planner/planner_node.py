@@ -5,8 +5,8 @@ Lockstep step k (INTERFACES.md "Step semantics", step 3) needs: own ``odom`` and
 ``/acomms/auvJ/state`` stamped ``t_{k-1}`` from every other vehicle J (state, mode and
 target estimate in one message, see :mod:`formation_planner.conversions`).  Then
 ``FormationPlanner.step(t_k, x_k, contacts_k, peers)`` and publishes
-``/acomms/auvN/state`` (the broadcast packet, stamped ``t_k``), ``/acomms/auvN/target``
-(the broadcast estimate alone, for tools and bags),
+``/acomms/auvN/state`` (the broadcast packet, an ``auv_interfaces/msg/AcousticPacket``
+stamped ``t_k``, with the lead, slot and slot offset the planner steers to),
 ``reference`` (``x_ref``) and, on change, the transient-local ``mode``.  What the planner
 hears goes through its receiver's ``AcousticChannel.receive`` (parameters ``acomms_*``;
 disabled = perfect links = exactly the step k-1 packets), as in the runner.  Planner events
@@ -27,8 +27,10 @@ subscriber of ``reference`` (a restarted controller) gets the last reference aga
 from __future__ import annotations
 
 from geometry_msgs.msg import PoseArray
+from auv_interfaces.msg import AcousticPacket
 from nav_msgs.msg import Odometry
 from std_msgs.msg import String
+from visualization_msgs.msg import MarkerArray
 
 from auv_common.core import topics as T
 from auv_common.core.codecs import (OdomCodec, odom_fields, raw_contacts, raw_odom_state,
@@ -40,8 +42,9 @@ from auv_common.ros.params import ParamError
 from auv_common.ros.qos import LATCHED_QOS, LOCKSTEP_PUB_QOS, LOCKSTEP_QOS
 from formation_planner import params as P
 from formation_planner.acomms import AcousticChannel, total_counters
-from formation_planner.conversions import PacketCodec, raw_packet_to_peer
+from formation_planner.conversions import PacketCodec, packet_numbers
 from formation_planner.estimator import covariance_defect
+from formation_planner.markers import formation_markers
 from formation_planner.planner import FormationPlanner
 
 
@@ -75,14 +78,16 @@ class PlannerNode(GraphNode):
         self.latest = {'odom': (-1, None), 'contacts': (-1, None)}     # realtime
         self.rt_packets = {j: {} for j in self.peers_idx}               # realtime
         self.k_contacts_used = -1
-        self._packet = PacketCodec(i)
+        self._packet = PacketCodec(self.dt)
         self._ref = OdomCodec('map', f'auv{i}/reference')
-        self.pub_state = self.create_publisher(Odometry, T.topic('packet', i),
+        self.pub_state = self.create_publisher(AcousticPacket, T.topic('packet', i),
                                                LOCKSTEP_PUB_QOS)
-        self.pub_target = self.create_publisher(Odometry, f'/acomms/auv{i}/target',
-                                                LOCKSTEP_PUB_QOS)
         self.pub_ref = self.create_publisher(Odometry, 'reference', LOCKSTEP_PUB_QOS)
         self.pub_mode = self.create_publisher(String, 'mode', LATCHED_QOS)
+        self.viz_period = int(self.flat['viz_period'])
+        self.pub_markers = (self.create_publisher(MarkerArray, 'formation/markers',
+                                                  LOCKSTEP_PUB_QOS)
+                            if self.viz_period > 0 else None)
         self.sub_odom = self.create_subscription(Odometry, 'odom', self.on_odom, LOCKSTEP_QOS,
                                                  raw=True)
         self.sub_contacts = self.create_subscription(PoseArray, 'sonar/contacts',
@@ -93,7 +98,7 @@ class PlannerNode(GraphNode):
         self.expect(self.sub_contacts, 1)
         self._subs = []
         for j in self.peers_idx:
-            sub = self.create_subscription(Odometry, T.topic('packet', j),
+            sub = self.create_subscription(AcousticPacket, T.topic('packet', j),
                                            lambda m, j=j: self.on_peer(j, m),
                                            LOCKSTEP_QOS, raw=True)
             self._subs.append(sub)
@@ -110,10 +115,9 @@ class PlannerNode(GraphNode):
         if not self.realtime:
             self._advance()
 
-    @staticmethod
-    def _decode_packet(j: int):
+    def _decode_packet(self, j: int):
         def decode(buf: bytes):
-            est = raw_packet_to_peer(j, 0.0, buf).target     # raises on a bad mode code
+            est = self._packet.decode(j, 0.0, buf).target   # raises: sender, mode code
             defect = None if est is None or est.cov is None else covariance_defect(est.cov)
             if defect:
                 raise RejectInput(defect)
@@ -154,7 +158,7 @@ class PlannerNode(GraphNode):
         else:
             k_min = max(self.k_next - 1, 0)
         k, v = self.screen(topic, msg, self._decode_packet(j), k_min, frame='map',
-                           numbers=odom_fields)
+                           numbers=packet_numbers)
         if k is None:
             return
         if self.realtime:
@@ -185,7 +189,7 @@ class PlannerNode(GraphNode):
                 continue
             buf = self.inbox.take(name, k - 1)
             if buf is not None and self.alive_at(j, k - 1):
-                peers[j] = raw_packet_to_peer(j, t_prev, buf)
+                peers[j] = self._packet.decode(j, t_prev, buf)
         return peers
 
     def _advance(self) -> None:
@@ -214,14 +218,15 @@ class PlannerNode(GraphNode):
                 return
         self.last_out = out
         ns = k * self.dt_ns
-        b = out.broadcast
-        self.pub_state.publish(self._packet.encode_packet(ns, b.state, b.mode, b.target))
-        self.pub_target.publish(self._packet.encode_target(ns, b.target))
+        self.pub_state.publish(self._packet.encode(ns, out.broadcast, out.lead_index,
+                                                   out.slot, out.slot_offset))
         ref = self._ref.encode_state(ns, out.x_ref)
         self.publish_kept(self._late, ref)
         if out.mode != self.mode:
             self.mode = out.mode
             self.pub_mode.publish(String(data=out.mode))
+        if self.pub_markers is not None and k % self.viz_period == 0:
+            self.pub_markers.publish(formation_markers(self.index, k * self.dt_ns, x, out))
         for e in out.events:
             self.get_logger().info(f't = {t:.3f} s: {e}')
         self.k_next = k + 1
@@ -258,7 +263,7 @@ class PlannerNode(GraphNode):
             ks = max(buf)
             if ks < k - 1:
                 self.n_stale += 1
-            peers[j] = raw_packet_to_peer(j, ks * self.dt, buf[ks])
+            peers[j] = self._packet.decode(j, ks * self.dt, buf[ks])
             for old in [kk for kk in buf if kk != ks]:
                 del buf[old]
         self._compute(k, x, contacts, peers)

@@ -41,6 +41,7 @@ SPECS = [
               min=0.0),
     ParamSpec('p_detect', 1.0, 'sonar: detection probability per ping', min=1e-9, max=1.0),
     ParamSpec('ping_interval_steps', 1, 'sonar: a ping every this many steps', min=1),
+    ParamSpec('publish_tf', True, 'publish map -> target on /tf every step'),
 ]
 
 

@@ -18,13 +18,15 @@ from __future__ import annotations
 
 from geometry_msgs.msg import PoseArray
 from nav_msgs.msg import Odometry
+from tf2_msgs.msg import TFMessage
 
 from auv_common.core import topics as T
-from auv_common.core.codecs import OdomCodec, PoseArrayCodec, contacts_poses, odom_fields
+from auv_common.core.codecs import (OdomCodec, PoseArrayCodec, contacts_poses, encode_tf,
+                                    odom_fields)
 from auv_common.core.lockstep import REJECTED
 from auv_common.ros.graph_node import GraphNode
 from auv_common.ros.main import main_for
-from auv_common.ros.qos import LOCKSTEP_PUB_QOS, LOCKSTEP_QOS
+from auv_common.ros.qos import LOCKSTEP_PUB_QOS, LOCKSTEP_QOS, TF_QOS
 from target_sim import params as P
 from target_sim.conversions import encode_target_odom, raw_odom_pose
 from target_sim.motion import TargetModel
@@ -52,6 +54,8 @@ class TargetNode(GraphNode):
         self._odom = OdomCodec('map', 'target')
         self._contacts = [PoseArrayCodec(f'auv{i}/base_link') for i in range(n)]
         self.pub_odom = self.create_publisher(Odometry, T.topic('target'), LOCKSTEP_PUB_QOS)
+        self.pub_tf = (self.create_publisher(TFMessage, T.topic('tf'), TF_QOS)
+                       if self.flat['publish_tf'] else None)
         self.pub_contacts = []
         self.subs = []
         for i in range(n):
@@ -122,6 +126,8 @@ class TargetNode(GraphNode):
         t = k * self.dt
         self.pub_odom.publish(encode_target_odom(self._odom, ns, xt, yt, psit, vt,
                                                  self.model.r))
+        if self.pub_tf is not None:
+            self.pub_tf.publish(encode_tf(ns, [('map', 'target', xt, yt, psit)]))
         if not self.realtime:
             self.history[k] = (xt, yt)
             self.history.pop(k - 20000, None)

@@ -21,7 +21,7 @@ Field mapping (``src/auv_interfaces/msg/*.msg``), :class:`Packet` -> AcousticPac
   value zero).
 
 The heading is read back as ``2 atan2(qz, qw)`` wrapped to (-pi, pi], exactly as
-:func:`auv_dynamics_sim.conversions.quat_to_yaw` does (so it may differ from the psi sent
+:func:`auv_common.core.codecs.quat_to_yaw` does (so it may differ from the psi sent
 by a wrap of 2 pi and by about 1 ulp); every other value round-trips exactly.  Decoding
 ignores what the encoder writes as zero (z components, orientation x, y, twist linear.z,
 angular x, y) and the values behind a false ``*_known`` flag.

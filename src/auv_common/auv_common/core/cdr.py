@@ -2,7 +2,7 @@
 
 Pure module (standard library only).  The bytes are what rmw_fastrtps puts on the wire
 and what ``rclpy.serialization`` takes and gives (see
-:mod:`auv_dynamics_sim.conversions`, "Serialized (CDR) fast path"):
+:mod:`auv_common.core.codecs`, "Serialized (CDR) fast path"):
 
 * a 4-byte encapsulation header ``00 01 00 00`` (CDR, little endian, options 0);
 * then the fields in declaration order, nested messages inlined (a message has no

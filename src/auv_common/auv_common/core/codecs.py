@@ -9,7 +9,7 @@ number of nanoseconds, ``k * dt_ns`` with ``dt_ns = round(dt * 1e9)``; receivers
 ``k`` with :func:`step_of`.  The core always gets the float time ``k * dt`` (what the
 monolithic runner uses), never a value converted back from a stamp.
 
-Odometry of a vehicle (``/auvN/odom``, also ``/acomms/auvN/state``): ``header.frame_id
+Odometry of a vehicle (``/auvN/odom``, and the reference ``/auvN/reference``): ``header.frame_id
 'map'``, ``child_frame_id 'auvN/base_link'``, pose position ``(X, Y, 0)``, orientation a
 quaternion about z from ``psi``, twist (body frame) ``linear = (u, v, 0)``,
 ``angular.z = r``.  The heading read back is ``2 atan2(qz, qw)``, in (-pi, pi] (the
@@ -300,3 +300,21 @@ def raw_contacts(buf: bytes, stamp: float) -> list:
         rng, rel = base_link_to_contact(bx, by)
         out.append(Contact(stamp, rng, rel))
     return out
+
+
+# ---- /tf (tf2_msgs/TFMessage) ----------------------------------------------------------------
+def encode_tf(ns: int, transforms) -> bytes:
+    """A TFMessage of planar transforms stamped ``ns``: ``transforms`` is a sequence of
+    ``(parent, child, x, y, psi)`` (m, m, rad; z = 0, rotation about z)."""
+    from auv_common.core.cdr import Writer
+    w = Writer()
+    w.sequence(len(transforms))
+    sec, nsec = divmod(int(ns), NS_PER_S)
+    for parent, child, x, y, psi in transforms:
+        w.i32(sec)
+        w.u32(nsec)
+        w.string(parent)
+        w.string(child)
+        qz, qw = yaw_to_quat(float(psi))
+        w.f64_array((float(x), float(y), 0.0, 0.0, 0.0, qz, qw))
+    return w.getvalue()

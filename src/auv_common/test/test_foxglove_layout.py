@@ -1,0 +1,28 @@
+"""docs/foxglove/formation_layout.json: valid JSON, every panel placed, every topic real."""
+
+import json
+import re
+from pathlib import Path
+
+from auv_common.core import topics as T
+
+LAYOUT = Path(__file__).resolve().parents[3] / 'docs' / 'foxglove' / 'formation_layout.json'
+
+
+def _leaves(node):
+    if isinstance(node, str):
+        return [node]
+    return _leaves(node['first']) + _leaves(node['second'])
+
+
+def test_layout_places_every_panel_on_graph_topics():
+    doc = json.loads(LAYOUT.read_text())
+    assert sorted(_leaves(doc['layout'])) == sorted(doc['configById'])
+    graph = set(T.per_step_topics(3)) | {T.topic(k, i) for k in ('markers', 'tf')
+                                         for i in range(3)}
+    cfg = doc['configById']
+    used = set(cfg['3D!formation']['topics']) | {cfg['RawMessages!packet']['topicPath']}
+    for name in ('Plot!speed', 'Plot!rudder'):
+        used |= {re.split(r'\.', p['value'], maxsplit=1)[0] for p in cfg[name]['paths']}
+    assert used <= graph, used - graph
+    assert cfg['3D!formation']['followTf'] == 'map'
