@@ -218,7 +218,7 @@ fi
 while read -r pkg exe ns node _rest; do
   [ -z "${pkg:-}" ] && continue
   case "$pkg" in \#*) continue ;; esac
-  if [ "$exe" = recorder ]; then
+  if [ "$pkg $exe" = "auv_bag record" ]; then
     [ $RECORD -eq 1 ] || continue
     start_node recorder "$pkg" "$exe" "$ns" "$node" -p "output:=$OUT/bag" || exit 1
     continue

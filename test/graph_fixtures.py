@@ -258,7 +258,7 @@ class GraphRun:
                 self.probe.start()
             rows = [line.split() for line in (self.dir / 'nodes.txt').read_text().splitlines()
                     if line.strip() and not line.startswith('#')]
-            rows = [r for r in rows if r[1] != 'recorder']
+            rows = [r for r in rows if r[:2] != ['auv_bag', 'record']]
             if self.container:
                 import sys
                 cmd = [sys.executable, '-m', 'auv_dynamics_sim.base_node',

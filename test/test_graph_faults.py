@@ -58,7 +58,7 @@ def _params(tmp_path, duration=DURATION, record=True):
 
 def _start_recorder(g):
     """The recorder as one more process of the run (reaped and checked with the others)."""
-    p = g._start([executable('auv_bringup', 'recorder'), '--ros-args', '-r',
+    p = g._start([executable('auv_bag', 'record'), '--ros-args', '-r',
                   '__node:=recorder', '--params-file', str(g.dir / 'params.yaml')], 'recorder')
     return p
 
@@ -123,7 +123,7 @@ def _reform_time(g, lead, wing, t_from):
 
 
 def _lost_vehicle_run(tmp_path, victim):
-    from auv_bringup.bag import BagReader
+    from auv_bag.reader import BagReader
     params = _params(tmp_path)
     labels = {f'auv{victim}_{n}' for n in ('dynamics_sim', 'lq_controller',
                                              'formation_planner')}
@@ -453,7 +453,8 @@ def _netns_ok():
 
 
 def _wait_bag_complete(bag, topics, n, timeout):
-    from auv_bringup.bag import BagError, BagReader
+    from auv_bag.base import BagError
+    from auv_bag.reader import BagReader
     deadline = time.monotonic() + timeout
     while time.monotonic() < deadline:
         try:
@@ -513,7 +514,7 @@ def test_vehicle_in_own_network_namespace(tmp_path, monkeypatch):
         for k, v in common.items():                 # the probe (this process) too
             monkeypatch.setenv(k, v)
         monkeypatch.setenv('ROS_STATIC_PEERS', ns_ip)
-        from auv_bringup.bag import BagReader
+        from auv_bag.reader import BagReader
         # the recorder (a process with the same DDS settings) records the run: the in-process
         # probe cannot switch its (already initialised) Fast DDS to UDPv4-only
         params = _params(tmp_path, duration=60.0)

@@ -70,7 +70,7 @@ def _cmds_by_stamp(messages):
 
 
 def test_controller_replayed_from_the_bag_reproduces_its_commands(recorded, tmp_path):
-    from auv_bringup.bag import BagReader
+    from auv_bag.reader import BagReader
     from sensor_msgs.msg import JointState
     import rclpy
     from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -98,7 +98,7 @@ def test_controller_replayed_from_the_bag_reproduces_its_commands(recorded, tmp_
                  '-p', 'wait_for_consumers:=false'], env, tmp_path,
                 name='lq_controller'))
             procs.append(start_process(
-                [ws_executable('auv_bringup', 'player'), out / 'bag', '--topics', '/auv1/odom',
+                [ws_executable('auv_bag', 'play'), out / 'bag', '--topics', '/auv1/odom',
                  '/auv1/reference', '--rate', '5', '--wait-for-subscribers', '1'], env,
                 tmp_path,
                 name='player'))

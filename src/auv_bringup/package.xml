@@ -3,11 +3,13 @@
 <package format="3">
   <name>auv_bringup</name>
   <version>0.1.0</version>
-  <description>Scenarios, monolithic reference runner, metrics, recorder, player and analysis.</description>
+  <description>Scenarios, monolithic reference runner, metrics and analysis.</description>
   <maintainer email="auv-formation@example.com">AUV formation team</maintainer>
   <license>Apache-2.0</license>
 
   <exec_depend>rclpy</exec_depend>
+  <!-- bags (BagReader) and the recorder of a run's node list (nodes.txt: auv_bag record) -->
+  <exec_depend>auv_bag</exec_depend>
   <exec_depend>auv_dynamics_sim</exec_depend>
   <exec_depend>auv_lq_controller</exec_depend>
   <exec_depend>formation_planner</exec_depend>

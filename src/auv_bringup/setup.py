@@ -24,8 +24,6 @@ setup(
             'run_scenario = auv_bringup.runner:main',
             'bench = auv_bringup.bench:main',
             'make_params = auv_bringup.scenario:main',
-            'recorder = auv_bringup.recorder_node:main',
-            'player = auv_bringup.player_node:main',
             'analyze = auv_bringup.analyze:main',
         ],
     },

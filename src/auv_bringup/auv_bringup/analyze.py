@@ -8,7 +8,7 @@ Usage::
 
 * a monolithic-runner output folder (``run_scenario --out DIR``: ``histories.npz``), or
 * a recorded bag: a rosbag2 folder (``metadata.yaml`` + ``*.mcap``) or one ``.mcap`` file,
-  read with :class:`auv_bringup.bag.BagReader`.
+  read with :class:`auv_bag.reader.BagReader`.
 
 It writes ``DIR/metrics.json`` (:func:`auv_bringup.metrics.compute_metrics` plus
 ``source``) and the figures of :mod:`auv_bringup.plots` into ``DIR`` (default
@@ -472,9 +472,9 @@ def load_bag(path: Path, scenario: str | None = None) -> tuple[Histories, dict]:
         slots and dt came from), ``notes``, ``topics``.
     """
     try:
-        from auv_bringup.bag import BagReader
+        from auv_bag.reader import BagReader
     except ImportError as exc:
-        raise AnalyzeError(f'{path}: cannot read bags; expected the module auv_bringup.bag '
+        raise AnalyzeError(f'{path}: cannot read bags; expected the module auv_bag.reader '
                            f'(BagReader), found {_one_line(exc)}') from None
     reader = BagReader(path)
     try:

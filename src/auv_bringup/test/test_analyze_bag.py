@@ -1,10 +1,10 @@
 """``analyze`` on a real MCAP bag: the metrics of the bag equal the runner's metrics.
 
-The bag is written by the team's writer (``auv_bringup.bag.BagWriter``) from a runner
+The bag is written by the team's writer (``auv_bag.writer.BagWriter``) from a runner
 run: every topic the node graph publishes for the analysis, as real ROS 2 messages
 (``nav_msgs/msg/Odometry`` ...) serialized to CDR, stamped with the sim time of their
 step, in lockstep order, with the scenario stored in the bag. Then ``analyze`` reads it
-back with ``auv_bringup.bag.BagReader`` and must reproduce the runner's metrics.
+back with ``auv_bag.reader.BagReader`` and must reproduce the runner's metrics.
 
 The writer calls are gathered in :func:`_write_bag` (the one place to adapt if the
 writer's API changes).
@@ -24,7 +24,7 @@ from auv_bringup import analyze, runner
 from auv_bringup.metrics import compute_metrics
 from auv_bringup.scenario import load_scenario
 
-bag = pytest.importorskip('auv_bringup.bag', reason='auv_bringup.bag (BagWriter) not there')
+bag = pytest.importorskip('auv_bag.writer', reason='auv_bag.writer (BagWriter) not there')
 pytest.importorskip('nav_msgs.msg')
 
 from builtin_interfaces.msg import Time  # noqa: E402
@@ -96,7 +96,7 @@ def graph_messages(h, dt):
 def _write_bag(path, messages, attachments=()):
     """Write ``messages`` into a rosbag2 folder with the team's BagWriter; return its path.
 
-    API used (auv_bringup.bag): ``BagWriter(path)`` as a context manager that finishes
+    API used (auv_bag.writer): ``BagWriter(path)`` as a context manager that finishes
     the file on exit; ``.write(topic, msg, log_time_ns)`` (the type is the message's
     class, registered on first use); ``.add_attachment(name, data: bytes)``.
     """

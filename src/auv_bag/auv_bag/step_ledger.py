@@ -11,28 +11,14 @@ lose the end of the run silently).  Steps at which the clock declared a vehicle 
 from __future__ import annotations
 
 import re
-import struct
+
+from auv_bag._compat import raw_stamp_ns
+from auv_bag.serialize import raw_string
 
 __all__ = ['StepLedger', 'raw_stamp_ns', 'parse_done', 'raw_string', 'down_steps',
            'vehicle_of']
 
 _DONE = re.compile(r'^done: (\d+) steps')
-
-
-def raw_stamp_ns(buf: bytes) -> int:
-    """Header stamp (ns) of a CDR-serialised stamped message (or a ``rosgraph_msgs/Clock``).
-
-    Both start, after the 4-byte encapsulation header, with ``builtin_interfaces/Time``
-    (int32 sec, uint32 nanosec), little-endian as rclpy writes them.
-    """
-    sec, nsec = struct.unpack_from('<iI', buf, 4)
-    return sec * 1_000_000_000 + nsec
-
-
-def raw_string(buf: bytes) -> str:
-    """The ``data`` of a CDR-serialised ``std_msgs/String``."""
-    (n,) = struct.unpack_from('<I', buf, 4)
-    return bytes(buf[8:8 + max(0, n - 1)]).decode('utf-8', 'replace')
 
 
 def parse_done(text: str) -> int | None:

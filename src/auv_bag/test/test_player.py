@@ -13,7 +13,7 @@ from pathlib import Path
 
 import pytest
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))     # importlib mode: test helpers
+sys.path.insert(0, str(Path(__file__).resolve().parents[3] / 'test'))   # test helpers
 from proc_utils import (process_manager, ros_env, stop_process,  # noqa: E402,F401
                         unique_domain_id, wait_for_output, ws_executable)
 
@@ -25,7 +25,7 @@ MS = 1_000_000
 
 def _qos(latched=False):
     from rclpy.qos import DurabilityPolicy, QoSProfile
-    from auv_bringup.bag import qos_to_dict
+    from auv_bag.qos import qos_to_dict
     return [qos_to_dict(QoSProfile(depth=1 if latched else 10, durability=(
         DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE)))]
 
@@ -46,7 +46,7 @@ def source_bags(tmp_path_factory):
     from sensor_msgs.msg import JointState
     from std_msgs.msg import String
 
-    from auv_bringup.bag import BagWriter
+    from auv_bag.writer import BagWriter
     root = tmp_path_factory.mktemp('sources')
     with BagWriter(root / 'paced') as w:
         w.add_topic('/src/odom', 'nav_msgs/msg/Odometry', _qos())
@@ -72,7 +72,7 @@ def source_bags(tmp_path_factory):
 
 def _raw(bag, prefix=''):
     """{topic without prefix: [data, ...]} and {topic: [log_time, ...]}."""
-    from auv_bringup.bag import BagReader
+    from auv_bag.reader import BagReader
     reader = BagReader(bag)
     data, times = {}, {}
     for m in reader.raw_messages():
@@ -86,11 +86,11 @@ def _play_and_record(process_manager, tmp_path, source, *player_args):  # noqa: 
     env = ros_env(unique_domain_id())
     out = tmp_path / 'replay'
     rec = process_manager.start(
-        [ws_executable('auv_bringup', 'recorder'), '--ros-args', '-p', f'output:={out}',
+        [ws_executable('auv_bag', 'record'), '--ros-args', '-p', f'output:={out}',
          '-p', 'topic_regex:=^/replay/', '-p', 'discovery_period:=0.1'], env, name='recorder')
     wait_for_output(rec, 'recorder: recording to', timeout=20)
     player = process_manager.start(
-        [ws_executable('auv_bringup', 'player'), source, '--remap-prefix', '/replay',
+        [ws_executable('auv_bag', 'play'), source, '--remap-prefix', '/replay',
          '--wait-for-subscribers', '1', '--wait-timeout', '20'] + list(player_args), env,
         name='player')
     assert player.wait(60) == 0, player.describe()
@@ -167,12 +167,22 @@ def test_errors_exit_2_with_one_line_and_sigint_stops_a_loop(source_bags, tmp_pa
         'no topic': ([paced, '--topics', '/auv9/odom'],
                      f'{paced}: no topic /auv9/odom in the bag (expected one of: /src/cmd, '
                      '/src/mode, /src/odom)'),
-        'bad rate': ([paced, '--rate', '-1'], 'rate must be > 0, found -1.0'),
+        'offset': ([paced, '--start-offset', '5'], 'start_offset 5.0 s is outside the bag'),
+    }
+    # a bad parameter or option value: the graph nodes' one FATAL line
+    fatal = {
+        'bad rate': ([paced, '--rate', '-1'],
+                     'parameter rate: expected > 0 (or fast), found -1.0'),
+        'bad prefix': ([paced, '--remap-prefix', 'replay'],
+                       "parameter remap_prefix: expected a prefix like '/replay', found 'replay'"),
+        'no bag': ([], 'parameter bag: expected a string'),
+        'bad type': ([paced, '--ros-args', '-p', 'loop:=3'],
+                     'parameter loop: expected a bool (true/false), found integer 3'),
     }
     env = ros_env(unique_domain_id())
-    exe = ws_executable('auv_bringup', 'player')
+    exe = ws_executable('auv_bag', 'play')
     procs = {name: process_manager.start([exe] + args, env, name=name.replace(' ', '_'))
-             for name, (args, _) in cases.items()}
+             for name, (args, _) in {**cases, **fatal}.items()}
     looping = process_manager.start([exe, paced, '--loop', '--remap-prefix', '/loop'], env,
                                     name='looping')
     for name, (_, expected) in cases.items():
@@ -182,6 +192,12 @@ def test_errors_exit_2_with_one_line_and_sigint_stops_a_loop(source_bags, tmp_pa
         assert err.startswith('player: error: ') and '\n' not in err, proc.describe()
         assert expected in err, proc.describe()
         assert 'Traceback' not in err
+    for name, (_, expected) in fatal.items():
+        proc = procs[name]
+        assert proc.wait(30) == 2, proc.describe()
+        err = proc.stderr_text().strip()
+        assert err.startswith('FATAL /player: ') and '\n' not in err, proc.describe()
+        assert expected in err, proc.describe()
     wait_for_output(looping, 'player: playing', timeout=20)
     os.kill(looping.pid, signal.SIGINT)
     assert looping.wait(10) == 0, looping.describe()

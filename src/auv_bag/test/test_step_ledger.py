@@ -5,8 +5,8 @@ import struct
 
 import pytest
 
-from auv_bringup.step_ledger import (StepLedger, down_steps, parse_done, raw_stamp_ns,
-                                     raw_string, vehicle_of)
+from auv_bag.step_ledger import (StepLedger, down_steps, parse_done, raw_stamp_ns, raw_string,
+                                 vehicle_of)
 
 DT = 50_000_000
 

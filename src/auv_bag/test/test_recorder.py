@@ -18,7 +18,7 @@ from pathlib import Path
 import pytest
 import yaml
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))     # importlib mode: test helpers
+sys.path.insert(0, str(Path(__file__).resolve().parents[3] / 'test'))   # test helpers
 from proc_utils import (process_manager, ros_context, ros_env, stop_process,  # noqa: E402,F401
                         to_plain,
                         unique_domain_id, wait_for_output, wait_until, ws_executable)
@@ -33,7 +33,7 @@ class Graph(types.SimpleNamespace):
     """What a test gets: its domain, env, in-process node and the process manager."""
 
     def recorder(self, output, *params, name='recorder'):
-        cmd = [ws_executable('auv_bringup', 'recorder'), '--ros-args', '-p', f'output:={output}']
+        cmd = [ws_executable('auv_bag', 'record'), '--ros-args', '-p', f'output:={output}']
         for p in params:
             cmd += ['-p', p]
         proc = self.pm.start(cmd, self.env, name=name)
@@ -105,7 +105,7 @@ def _read_all_three(bag_dir):
     from rosbags.rosbag2 import Reader
     from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 
-    from auv_bringup.bag import BagReader
+    from auv_bag.reader import BagReader
     mcap_path = next(bag_dir.glob('*.mcap'))
     by_mcap, by_rosbags, by_ours = {}, {}, {}
     with open(mcap_path, 'rb') as f:
@@ -135,7 +135,8 @@ def test_round_trip_is_lossless_and_readable_by_mcap_ros2_and_rosbags(graph):
     config.write_text('time: {dt: 0.1, n_steps: 200}\n')
     out = graph.tmp / 'run'
     rec = graph.recorder(out, f'topic_regex:=^(/clock|/diagnostics|{ns}/.*)$',
-                         f"config_files:=['{config}']", 'seed:=42')
+                         f"config_files:=['{config}']", 'seed:=42', 'compression:=zstd',
+                         'compression_preset:=fastest')
     graph.wait_matched()
     sent = {topic: [] for topic in list(samples) + [f'{ns}/mode']}
     sent[f'{ns}/mode'].append(String(data='search'))
@@ -180,11 +181,13 @@ def test_round_trip_is_lossless_and_readable_by_mcap_ros2_and_rosbags(graph):
     assert topics[f'{ns}/odom']['topic_metadata']['type_description_hash'].startswith('RIHS01_')
 
     from mcap.reader import make_reader
-    from auv_bringup.bag import BagReader, parse_qos_profiles
+    from auv_bag.qos import parse_qos_profiles
+    from auv_bag.reader import BagReader
     with open(out / 'run_0.mcap', 'rb') as f:
         reader = make_reader(f)
         assert reader.get_header().profile == 'ros2'
         summary = reader.get_summary()
+        assert {c.compression for c in summary.chunk_indexes} == {'zstd'}
         for channel in summary.channels.values():
             schema = summary.schemas[channel.schema_id]
             assert channel.message_encoding == 'cdr' and schema.encoding == 'ros2msg'
@@ -196,9 +199,12 @@ def test_round_trip_is_lossless_and_readable_by_mcap_ros2_and_rosbags(graph):
     assert run['seed'] == '42' and run['project_version']
     assert [(a.name, a.data) for a in bag.attachments()] == [('scenario1.yaml',
                                                              config.read_bytes())]
-    # log_time is the reception time (wall clock here), publish_time the header stamp
+    # log_time is the reception time, publish_time the DDS source timestamp (both wall clock
+    # here, as rosbag2 stamps them), not the header stamp
     raw = [m for m in bag.raw_messages([f'{ns}/odom'])]
-    assert [m.publish_time_ns for m in raw] == [k * 100_000_000 for k in range(N)]
+    sent_ns = [m.publish_time_ns for m in raw]
+    assert sent_ns == sorted(sent_ns) and sent_ns[0] != 0
+    assert all(0 <= m.log_time_ns - m.publish_time_ns < 10e9 for m in raw)
     assert abs(raw[0].log_time_ns - time.time_ns()) < 120e9
 
 
@@ -227,7 +233,7 @@ def _xs(reader, topic):
 
 @pytest.mark.parametrize('sig', [signal.SIGTERM, signal.SIGINT], ids=['SIGTERM', 'SIGINT'])
 def test_signal_midway_through_a_stream_leaves_a_valid_bag(graph, sig):
-    from auv_bringup.bag import BagReader
+    from auv_bag.reader import BagReader
     topic = f'{graph.ns}/odom'
     out = graph.tmp / 'bag'
     rec = graph.recorder(out, f'topics:=["{topic}"]')
@@ -253,7 +259,9 @@ def test_signal_midway_through_a_stream_leaves_a_valid_bag(graph, sig):
 
 
 def test_sigkill_leaves_a_truncated_bag_that_is_refused_then_recovered(graph):
-    from auv_bringup.bag import BagError, BagReader, rewrite_bag
+    from auv_bag.base import BagError
+    from auv_bag.reader import BagReader
+    from auv_bag.rewrite import rewrite_bag
     topic = f'{graph.ns}/odom'
     out = graph.tmp / 'bag'
     rec = graph.recorder(out, f'topics:=["{topic}"]', 'flush_period:=0.2',
@@ -288,16 +296,25 @@ def test_refuses_to_overwrite_and_reports_bad_parameters(graph):
     busy = graph.tmp / 'busy'
     busy.mkdir()
     (busy / 'keep.txt').write_text('precious')
-    exe = ws_executable('auv_bringup', 'recorder')
+    exe = ws_executable('auv_bag', 'record')
     cases = {
         'busy': ([f'output:={busy}'], f'{busy}: folder exists and is not empty'),
-        'regex': ([f'output:={graph.tmp / "new"}', 'topic_regex:=(['],
-                  "parameter topic_regex: '([' is not a valid regex"),
         'config': ([f'output:={graph.tmp / "new2"}', 'config_files:=["/no/such.yaml"]'],
                    '/no/such.yaml: cannot attach config file'),
     }
+    # a bad parameter: the graph nodes' one FATAL line
+    fatal = {
+        'regex': ([f'output:={graph.tmp / "new"}', 'topic_regex:=(['],
+                  "parameter topic_regex: expected a valid regex, found '(['"),
+        'type': ([f'output:={graph.tmp / "new3"}', 'seed:=abc'],
+                 "parameter seed: expected an integer, found string 'abc'"),
+        'preset': ([f'output:={graph.tmp / "new4"}', 'compression_preset:=slowest'],
+                   'parameter compression_preset: expected default unless compression is zstd'),
+        'choice': ([f'output:={graph.tmp / "new5"}', 'compression:=bz2'],
+                   "parameter compression: expected one of 'none', 'zstd', 'lz4', found 'bz2'"),
+    }
     procs = {}
-    for name, (params, _) in cases.items():          # in parallel: they only start and fail
+    for name, (params, _) in {**cases, **fatal}.items():   # in parallel: they only start, fail
         cmd = [exe, '--ros-args'] + [x for p in params for x in ('-p', p)]
         procs[name] = graph.pm.start(cmd, graph.env, name=name)
     for name, (_, expected) in cases.items():
@@ -307,6 +324,13 @@ def test_refuses_to_overwrite_and_reports_bad_parameters(graph):
         assert expected in err and 'Traceback' not in err, proc.describe()
         assert [line for line in err.splitlines() if 'error' in line] == [
             line for line in err.splitlines() if line.startswith('recorder: error: ')]
+    for name, (_, expected) in fatal.items():
+        proc = procs[name]
+        assert proc.wait(30) == 2, proc.describe()
+        lines = proc.stderr_text().strip().splitlines()
+        assert len(lines) == 1 and lines[0].startswith('FATAL /recorder: '), proc.describe()
+        assert expected in lines[0], proc.describe()
+    assert not any((graph.tmp / f'new{i}').exists() for i in ('', '3', '4', '5'))
     assert (busy / 'keep.txt').read_text() == 'precious'
     assert sorted(p.name for p in busy.iterdir()) == ['keep.txt']
 
@@ -315,7 +339,7 @@ def test_use_sim_time_stamps_log_time_from_clock(graph):
     from nav_msgs.msg import Odometry
     from rosgraph_msgs.msg import Clock
 
-    from auv_bringup.bag import BagReader
+    from auv_bag.reader import BagReader
     topic = f'{graph.ns}/odom'
     out = graph.tmp / 'sim'
     rec = graph.recorder(out, 'use_sim_time:=true', f'topic_regex:=^(/clock|{topic})$')

@@ -1,4 +1,4 @@
-"""auv_bringup.bag: the rosbag2/MCAP writer and reader, checked against independent readers.
+"""auv_bag: the rosbag2/MCAP writer and reader, checked against independent readers.
 
 No DDS here: messages are serialized with rclpy and written with BagWriter, then read back with
 our BagReader, with ``mcap_ros2`` (decoding from the schema stored in the file) and with
@@ -22,8 +22,13 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 
-from auv_bringup import bag
-from auv_bringup.bag import BagError, BagReader, BagWriter
+from auv_bag import schema
+from auv_bag.base import BagError
+from auv_bag.qos import dump_qos_profiles, parse_qos_profiles, qos_from_dicts, qos_to_dict
+from auv_bag.reader import BagReader
+from auv_bag.rewrite import rewrite_bag
+from auv_bag.serialize import raw_string, serialize
+from auv_bag.writer import ZSTD_LEVELS, BagWriter
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[3] / 'test'))   # test helpers
 from proc_utils import to_plain  # noqa: E402
@@ -84,6 +89,7 @@ STREAMS = {
     '/diagnostics': (diagnostics, 'diagnostic_msgs/msg/DiagnosticArray', VOLATILE),
 }
 N = 30
+SENT = 250_000                          # ns from the (given) publish time to the log time
 
 
 @pytest.fixture(scope='module')
@@ -93,14 +99,15 @@ def written(tmp_path_factory):
     sent = {topic: [] for topic in STREAMS}
     with BagWriter(path) as writer:
         for topic, (_, msgtype, qos) in STREAMS.items():
-            writer.add_topic(topic, msgtype, [bag.qos_to_dict(qos)])
+            writer.add_topic(topic, msgtype, [qos_to_dict(qos)])
         writer.write_message('/auv0/mode', String(data='search'), T0,
-                             qos_profiles=[bag.qos_to_dict(LATCHED)])
+                             qos_profiles=[qos_to_dict(LATCHED)])
         for k in range(N):
             for i, (topic, (make, _, _)) in enumerate(STREAMS.items()):
                 msg = make(k)
                 sent[topic].append(msg)
-                writer.write(topic, bag.serialize(msg), T0 + k * 100_000_000 + i)
+                log_time = T0 + k * 100_000_000 + i
+                writer.write(topic, serialize(msg), log_time, publish_time_ns=log_time - SENT)
         writer.write_message('/auv0/mode', String(data='track'), T0 + N * 100_000_000)
         writer.add_attachment('scenario1.yaml', 'time: {dt: 0.1}\n', 'application/yaml')
         writer.add_metadata('auv_bringup.run', {'seed': 7, 'project_version': 'v0.1-3-gabc'})
@@ -157,7 +164,7 @@ def test_mcap_records_follow_the_ros2_profile(written):
         assert channel.message_encoding == 'cdr'
         assert schema.encoding == 'ros2msg'
         assert schema.name.count('/msg/') == 1
-        qos = bag.parse_qos_profiles(channel.metadata['offered_qos_profiles'])
+        qos = parse_qos_profiles(channel.metadata['offered_qos_profiles'])
         assert qos and isinstance(channel.metadata['offered_qos_profiles'], str)
         assert channel.metadata['topic_type_hash'].startswith('RIHS01_')
         if channel.topic == '/auv0/mode':
@@ -169,9 +176,9 @@ def test_mcap_records_follow_the_ros2_profile(written):
 
 
 def test_schema_is_the_rosbag2_concatenated_definition():
-    encoding, text = bag.message_definition('nav_msgs/msg/Odometry')
+    encoding, text = schema.message_definition('nav_msgs/msg/Odometry')
     assert encoding == 'ros2msg'
-    share = bag._share_dir('nav_msgs')
+    share = schema.share_dir('nav_msgs')
     sections = text.split('\n' + '=' * 80 + '\n')
     assert sections[0] == (share / 'msg' / 'Odometry.msg').read_text()
     names = [s.split('\n', 1)[0] for s in sections[1:]]
@@ -184,7 +191,7 @@ def test_schema_is_the_rosbag2_concatenated_definition():
     for section in sections[1:]:
         head, body = section.split('\n', 1)
         pkg, name = head[len('MSG: '):].split('/')
-        assert body == (bag._share_dir(pkg) / 'msg' / f'{name}.msg').read_text()
+        assert body == (schema.share_dir(pkg) / 'msg' / f'{name}.msg').read_text()
 
 
 def test_our_reader_gives_back_what_was_written(written):
@@ -204,12 +211,12 @@ def test_our_reader_gives_back_what_was_written(written):
     assert reader.metadata() == {'auv_bringup.run': {'seed': '7',
                                                      'project_version': 'v0.1-3-gabc'}}
     assert [a.name for a in reader.attachments()] == ['scenario1.yaml']
-    # publish_time is the header stamp, log_time the receive time
+    # publish_time as given (the recorder's DDS source timestamp), else the log time
     raw = list(reader.raw_messages(['/auv0/odom', '/clock', '/auv0/mode']))
     odom0 = next(m for m in raw if m.topic == '/auv0/odom')
-    assert (odom0.log_time_ns, odom0.publish_time_ns) == (T0, 10_500_000_000)
+    assert (odom0.log_time_ns, odom0.publish_time_ns) == (T0, T0 - SENT)
     clock3 = [m for m in raw if m.topic == '/clock'][3]
-    assert clock3.publish_time_ns == 300_000_000
+    assert clock3.publish_time_ns == clock3.log_time_ns - SENT
     mode = [m for m in raw if m.topic == '/auv0/mode']
     assert [m.publish_time_ns for m in mode] == [m.log_time_ns for m in mode]
     # the .mcap file alone is readable too (metadata from the rosbag2 record)
@@ -253,13 +260,13 @@ def test_truncated_bag_is_refused_then_recovered(written, tmp_path):
     # a writer killed after a flush: the flushed chunks survive, nothing after them
     src = tmp_path / 'killed'
     writer = BagWriter(src, chunk_size=1 << 30)
-    writer.add_topic('/auv0/odom', 'nav_msgs/msg/Odometry', [bag.qos_to_dict(VOLATILE)])
+    writer.add_topic('/auv0/odom', 'nav_msgs/msg/Odometry', [qos_to_dict(VOLATILE)])
     for k in range(10):
-        writer.write('/auv0/odom', bag.serialize(odom(k)), T0 + k)
+        writer.write('/auv0/odom', serialize(odom(k)), T0 + k)
     writer.flush()
     flushed = writer.mcap_path.stat().st_size
     for k in range(10, 20):
-        writer.write('/auv0/odom', bag.serialize(odom(k)), T0 + k)
+        writer.write('/auv0/odom', serialize(odom(k)), T0 + k)
     shutil.copy(writer.mcap_path, tmp_path / 'copy.mcap')  # what a SIGKILL leaves on disk
     writer.close()
     (src / 'metadata.yaml').unlink()
@@ -274,7 +281,7 @@ def test_truncated_bag_is_refused_then_recovered(written, tmp_path):
     reader = BagReader(src, recover=True)
     assert reader.recovered and any('recovered 10 messages' in w for w in reader.warnings)
     assert [m.message for m in reader.messages()] == [odom(k) for k in range(10)]
-    fixed = bag.rewrite_bag(src, tmp_path / 'fixed')
+    fixed = rewrite_bag(src, tmp_path / 'fixed')
     assert fixed['messages'] == 10
     again = BagReader(tmp_path / 'fixed')
     assert not again.recovered and again.topics()['/auv0/odom'].count == 10
@@ -353,25 +360,25 @@ def test_qos_dict_matches_rosbag2_v9():
                          durability=DurabilityPolicy.TRANSIENT_LOCAL,
                          deadline=Duration(seconds=1, nanoseconds=5),
                          lifespan=Duration(nanoseconds=2**63 - 1))     # what DDS reports
-    d = bag.qos_to_dict(profile)
+    d = qos_to_dict(profile)
     assert d == {'history': 'keep_last', 'depth': 5, 'reliability': 'best_effort',
                  'durability': 'transient_local', 'deadline': {'sec': 1, 'nsec': 5},
                  'lifespan': {'sec': 9223372036, 'nsec': 854775807},
                  'liveliness': 'system_default',
                  'liveliness_lease_duration': {'sec': 0, 'nsec': 0},
                  'avoid_ros_namespace_conventions': False}
-    assert bag.parse_qos_profiles(bag.dump_qos_profiles([d])) == [d]
+    assert parse_qos_profiles(dump_qos_profiles([d])) == [d]
     # the integer form of metadata version <= 8, with Foxy's Fast-RTPS "infinite"
     v8 = ('- history: 3\n  depth: 0\n  reliability: 1\n  durability: 1\n'
           '  deadline: {sec: 2147483647, nsec: 4294967295}\n  lifespan: {sec: 0, nsec: 0}\n'
           '  liveliness: 1\n  liveliness_lease_duration: {sec: 0, nsec: 0}\n'
           '  avoid_ros_namespace_conventions: false\n')
-    parsed = bag.parse_qos_profiles(v8)[0]
+    parsed = parse_qos_profiles(v8)[0]
     assert (parsed['history'], parsed['reliability'], parsed['durability'],
             parsed['liveliness']) == ('unknown', 'reliable', 'transient_local', 'automatic')
     assert parsed['deadline'] == {'sec': 9223372036, 'nsec': 854775807}
     with pytest.raises(BagError, match='expected a sequence'):
-        bag.parse_qos_profiles('a: 1')
+        parse_qos_profiles('a: 1')
 
 
 @pytest.mark.parametrize('offers, reliability, durability', [
@@ -383,35 +390,97 @@ def test_qos_dict_matches_rosbag2_v9():
 ])
 def test_replay_qos_from_recorded_offers(offers, reliability, durability):
     dicts = [dict(zip(('reliability', 'durability'), o.split('/'))) for o in offers]
-    qos = bag.qos_from_dicts(dicts, depth=7)
+    qos = qos_from_dicts(dicts, depth=7)
     assert (qos.reliability, qos.durability, qos.depth) == (reliability, durability, 7)
-    assert bag.qos_from_dicts(dicts, keep_all=True).history == HistoryPolicy.KEEP_ALL
-
-
-@pytest.mark.parametrize('msgtype, msg, stamp', [
-    ('nav_msgs/msg/Odometry', odom(2), 12_500_000_000),
-    ('rosgraph_msgs/msg/Clock', clock(17), 1_700_000_000),
-    ('diagnostic_msgs/msg/DiagnosticArray', diagnostics(0), 10_500_000_000),
-    ('std_msgs/msg/String', String(data='x'), None),
-    ('geometry_msgs/msg/Pose', Pose(), None),
-])
-def test_header_stamp_read_from_cdr(msgtype, msg, stamp):
-    read = bag.header_stamp_reader(msgtype)
-    assert (read(bag.serialize(msg)) if read else None) == stamp
-
-
-def test_header_stamp_big_endian():
-    read = bag.header_stamp_reader('std_msgs/msg/Header')
-    data = b'\x00\x00\x00\x00' + struct.pack('>iI', 3, 7) + struct.pack('>I', 1) + b'\x00'
-    assert read(data) == 3_000_000_007
-    assert read(b'\x00\x01') is None
+    assert qos_from_dicts(dicts, keep_all=True).history == HistoryPolicy.KEEP_ALL
 
 
 def test_type_helpers():
-    assert bag.normalize_type('nav_msgs/Odometry') == 'nav_msgs/msg/Odometry'
-    assert bag.type_description_hash('nav_msgs/msg/Odometry').startswith('RIHS01_')
-    assert bag.message_definition('no_such_msgs/msg/Thing') == ('', '')
+    assert schema.normalize_type('nav_msgs/Odometry') == 'nav_msgs/msg/Odometry'
+    assert schema.type_description_hash('nav_msgs/msg/Odometry').startswith('RIHS01_')
+    assert schema.message_definition('no_such_msgs/msg/Thing') == ('', '')
     with pytest.raises(BagError, match='expected pkg/msg/Type'):
-        bag.normalize_type('Odometry')
+        schema.normalize_type('Odometry')
     with pytest.raises(BagError, match='not installed'):
-        bag.get_message_class('no_such_msgs/msg/Thing')
+        schema.get_message_class('no_such_msgs/msg/Thing')
+
+
+def test_raw_string_reads_std_msgs_string():
+    assert raw_string(serialize(String(data='track'))) == 'track'
+    assert raw_string(serialize(String(data=''))) == ''
+    assert raw_string(b'\x00\x01\x00\x00' + struct.pack('<I', 4) + b'abc\x00') == 'abc'
+
+
+def test_empty_qos_list_is_written_as_a_yaml_sequence(tmp_path):
+    from mcap.reader import make_reader
+    from rosbags.rosbag2 import Reader
+    path = tmp_path / 'noqos'
+    with BagWriter(path) as writer:
+        writer.write_message('/plain', String(data='x'), T0)       # no QoS given
+    assert dump_qos_profiles([]) == '[]\n'
+    with open(path / 'noqos_0.mcap', 'rb') as f:
+        (channel,) = make_reader(f).get_summary().channels.values()
+    assert channel.metadata['offered_qos_profiles'] == '[]\n'
+    text = (path / 'metadata.yaml').read_text()
+    assert 'offered_qos_profiles: []' in text
+    assert BagReader(path).topics()['/plain'].qos == []
+    with Reader(path) as reader:
+        assert [c.ext.offered_qos_profiles for c in reader.connections] == [[]]
+        assert reader.message_count == 1
+
+
+def _compressed(tmp_path, name, **kw):
+    path = tmp_path / name
+    with BagWriter(path, chunk_size=1 << 16, **kw) as writer:
+        for k in range(400):
+            writer.write('/auv0/odom', odom(k), T0 + k)
+    from mcap.reader import make_reader
+    with open(path / f'{name}_0.mcap', 'rb') as f:
+        kinds = {c.compression for c in make_reader(f).get_summary().chunk_indexes}
+    return path, kinds, (path / f'{name}_0.mcap').stat().st_size
+
+
+def test_compression_off_by_default_zstd_presets_and_lz4(tmp_path):
+    from mcap.reader import make_reader
+    from mcap_ros2.decoder import DecoderFactory
+    from rosbags.rosbag2 import Reader
+    _, kinds, plain = _compressed(tmp_path, 'plain')
+    assert kinds == {''}, 'rosbag2 default: no compression'
+    sizes = {}
+    for preset in ZSTD_LEVELS:
+        path, kinds, sizes[preset] = _compressed(tmp_path, f'z_{preset}', compression='zstd',
+                                                 compression_preset=preset)
+        assert kinds == {'zstd'}
+        assert [m.message for m in BagReader(path).messages()] == [odom(k) for k in range(400)]
+    assert sizes['slowest'] <= sizes['default'] <= sizes['fastest'] < plain
+    path, kinds, _ = _compressed(tmp_path, 'lz4', compression='lz4')
+    assert kinds == {'lz4'}
+    for name in ('z_fastest', 'z_slowest', 'lz4'):
+        with open(tmp_path / name / f'{name}_0.mcap', 'rb') as f:
+            decoded = [m.pose.pose.position.x for _, _, _, m in make_reader(
+                f, decoder_factories=[DecoderFactory()]).iter_decoded_messages()]
+        assert decoded == [1.5 * k for k in range(400)]
+        with Reader(tmp_path / name) as reader:
+            assert reader.message_count == 400
+    with pytest.raises(BagError, match="compression_preset 'slowest' needs compression zstd"):
+        BagWriter(tmp_path / 'bad', compression_preset='slowest')
+    with pytest.raises(BagError, match='compression_preset must be one of fastest'):
+        BagWriter(tmp_path / 'bad2', compression='zstd', compression_preset='max')
+    assert not (tmp_path / 'bad').exists() and not (tmp_path / 'bad2').exists()
+
+
+def test_zstd_level_is_per_writer(tmp_path):
+    """Two writers in one process keep their own levels; other mcap writers keep level 3."""
+    import zstandard
+    fast = BagWriter(tmp_path / 'fast', compression='zstd', compression_preset='fastest')
+    slow = BagWriter(tmp_path / 'slow', compression='zstd', compression_preset='slowest')
+    for k in range(300):
+        fast.write('/auv0/odom', odom(k), T0 + k)
+        slow.write('/auv0/odom', odom(k), T0 + k)
+    fast.close()
+    slow.close()
+    assert (tmp_path / 'slow' / 'slow_0.mcap').stat().st_size < \
+        (tmp_path / 'fast' / 'fast_0.mcap').stat().st_size
+    import mcap.writer
+    data = bytes(range(256)) * 64
+    assert mcap.writer.zstandard.compress(data) == zstandard.compress(data, 3)

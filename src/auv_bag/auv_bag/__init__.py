@@ -1,0 +1,17 @@
+"""Bags in the rosbag2 layout with MCAP storage (Jazzy), and the nodes that record and play them.
+
+Modules, by concern (see docs/BAGS.md):
+
+* :mod:`auv_bag.base` -- ``BagError`` and the records the reader yields;
+* :mod:`auv_bag.schema` -- type names, the concatenated ``ros2msg`` definitions, type hashes;
+* :mod:`auv_bag.serialize` -- CDR bytes of message objects as DDS sends them;
+* :mod:`auv_bag.qos` -- QoS profiles as rosbag2 stores them;
+* :mod:`auv_bag.metadata` -- ``metadata.yaml`` (rosbag2_bagfile_information v9);
+* :mod:`auv_bag.mcapfile`, :mod:`auv_bag.reader` -- reading, with ``recover``;
+* :mod:`auv_bag.writer`, :mod:`auv_bag.rewrite` -- writing, compression, repairing;
+* :mod:`auv_bag.info` -- the ``ros2 bag info``-like summary (``auv bag info``);
+* :mod:`auv_bag.params` -- recorder and player parameters (ParamSpec);
+* :mod:`auv_bag.recorder_node`, :mod:`auv_bag.player_node`, :mod:`auv_bag.schedule` -- the
+  nodes (``record``, ``play``) and the player's timing;
+* :mod:`auv_bag.step_ledger` -- which lockstep steps a recording holds.
+"""

@@ -1,0 +1,67 @@
+"""What every bag module shares: the error type, the records the reader yields, constants.
+
+Pure module (no ROS, no mcap import).
+"""
+
+from __future__ import annotations
+
+from typing import Any, Dict, List, NamedTuple
+
+import yaml
+
+__all__ = ['BagError', 'TopicInfo', 'BagMessage', 'RawMessage', 'Attachment',
+           'METADATA_VERSION', 'MCAP_MAGIC', 'ROSBAG2_RECORD', 'load_yaml']
+
+METADATA_VERSION = 9                      # rosbag2_bagfile_information version (Jazzy)
+MCAP_MAGIC = b'\x89MCAP0\r\n'
+ROSBAG2_RECORD = 'rosbag2'                # the MCAP metadata record rosbag2 writes
+_YAML_LOADER = getattr(yaml, 'CSafeLoader', yaml.SafeLoader)   # libyaml when PyYAML has it
+
+
+def load_yaml(text: str):
+    """``yaml.safe_load`` with libyaml's loader when available (a bag has ~30 QoS texts)."""
+    return yaml.load(text, Loader=_YAML_LOADER)
+
+
+class BagError(ValueError):
+    """A bag cannot be written or read; the message names the path and what is wrong."""
+
+
+class TopicInfo(NamedTuple):
+    """One topic of a bag."""
+
+    name: str
+    type: str                   # ``pkg/msg/Type``
+    count: int                  # messages in the bag
+    qos: List[Dict[str, Any]]   # offered QoS profiles, rosbag2 v9 mappings
+    type_hash: str              # RIHS01_... or ''
+    serialization_format: str = 'cdr'
+
+
+class BagMessage(NamedTuple):
+    """A deserialized message as yielded by :meth:`BagReader.messages`."""
+
+    topic: str
+    msgtype: str
+    log_time_ns: int
+    message: Any
+
+
+class RawMessage(NamedTuple):
+    """A serialized (CDR) message as yielded by :meth:`BagReader.raw_messages`."""
+
+    topic: str
+    msgtype: str
+    log_time_ns: int
+    publish_time_ns: int
+    data: bytes
+
+
+class Attachment(NamedTuple):
+    """An MCAP attachment (a file stored with the recording)."""
+
+    name: str
+    media_type: str
+    data: bytes
+    log_time_ns: int
+    create_time_ns: int
