@@ -22,8 +22,8 @@
 #                       (overrides, e.g. '/auv1/formation_planner: ros__parameters: ...')
 #   --no-analysis       do not print the metrics summary at the end
 #
-# Writes DIR/params.yaml and DIR/nodes.txt (make_params), DIR/logs/<node>.log, DIR/bag
-# (recorder) and DIR/analysis (metrics.json and figures of the bag).  Every node runs as `ros2 run <pkg> <exe> --ros-args ...` when the ros2
+# Writes DIR/params.yaml, DIR/nodes.txt and DIR/run.json (make_params), DIR/logs/<node>.log,
+# DIR/bag (recorder) and DIR/analysis (metrics.json and figures of the bag).  Every node runs as `ros2 run <pkg> <exe> --ros-args ...` when the ros2
 # command exists, else as the same executable of the colcon install.  Follows the sim
 # clock's progress lines; at the end (clock done, a node exiting early, or Ctrl-C) stops
 # every node (SIGINT, then SIGTERM, then SIGKILL) and reaps it.  Exit status: 0 when the
@@ -303,7 +303,7 @@ done
 if [ "$RESULT" = done ]; then
   if [ $ANALYSIS -eq 1 ] && [ $RECORD -eq 1 ] && [ -d "$OUT/bag" ]; then
     # metrics summary, metrics.json and the chapter-6 figures of the recorded run
-    "$WS/install/auv_bringup/lib/auv_bringup/analyze" "$OUT/bag" --out "$OUT/analysis" \
+    "$WS/install/auv_analysis/lib/auv_analysis/analyze" "$OUT/bag" --out "$OUT/analysis" \
       --require-complete 2>"$LOGS/analyze.log" || {
         echo "run_formation: FAILED: analysis: $(tail -n 1 "$LOGS/analyze.log")" >&2
         [ $status -eq 0 ] && status=1; }

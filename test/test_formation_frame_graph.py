@@ -37,7 +37,7 @@ def launched(request, tmp_path_factory):
 
 @pytest.fixture(scope='module')
 def runner_metrics():
-    from auv_bringup.metrics import compute_metrics
+    from auv_analysis.metrics import compute_metrics
     from auv_bringup.runner import run
     from auv_bringup.scenario import load_scenario
     cache = {}

@@ -47,7 +47,7 @@ def test_launcher_prints_metrics_and_paths(recorded):
 
 
 def test_bag_metrics_equal_runner_metrics(recorded):
-    from auv_bringup.metrics import compute_metrics
+    from auv_analysis.metrics import compute_metrics
     from auv_bringup.runner import run
     from auv_bringup.scenario import load_scenario
     out, _ = recorded

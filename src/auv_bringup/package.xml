@@ -3,23 +3,18 @@
 <package format="3">
   <name>auv_bringup</name>
   <version>0.1.0</version>
-  <description>Scenarios, monolithic reference runner, metrics and analysis.</description>
+  <description>Scenarios, the monolithic reference runner, node parameters of a run, benchmark.</description>
   <maintainer email="auv-formation@example.com">AUV formation team</maintainer>
   <license>Apache-2.0</license>
 
-  <exec_depend>rclpy</exec_depend>
-  <!-- bags (BagReader) and the recorder of a run's node list (nodes.txt: auv_bag record) -->
+  <!-- metrics of the runner -->
+  <exec_depend>auv_analysis</exec_depend>
+  <!-- the recorder of a run's node list (nodes.txt: auv_bag record) -->
   <exec_depend>auv_bag</exec_depend>
   <exec_depend>auv_dynamics_sim</exec_depend>
   <exec_depend>auv_lq_controller</exec_depend>
   <exec_depend>formation_planner</exec_depend>
   <exec_depend>target_sim</exec_depend>
-  <exec_depend>nav_msgs</exec_depend>
-  <exec_depend>sensor_msgs</exec_depend>
-  <exec_depend>geometry_msgs</exec_depend>
-  <exec_depend>std_msgs</exec_depend>
-  <exec_depend>diagnostic_msgs</exec_depend>
-  <exec_depend>rosgraph_msgs</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
 

@@ -24,7 +24,6 @@ setup(
             'run_scenario = auv_bringup.runner:main',
             'bench = auv_bringup.bench:main',
             'make_params = auv_bringup.scenario:main',
-            'analyze = auv_bringup.analyze:main',
         ],
     },
 )

@@ -39,7 +39,8 @@ from pathlib import Path
 
 import numpy as np
 
-from auv_bringup.metrics import Histories, compute_metrics, summary_lines
+from auv_analysis.metrics import Histories, compute_metrics, summary_lines
+from auv_analysis.metrics import json_default as _json_default
 from auv_bringup.scenario import ScenarioError, Scenario, load_scenario
 
 
@@ -240,14 +241,6 @@ def save(result: RunResult, out: Path) -> dict:
     m['first_gain'] = [g[0][1].tolist() if g else None for g in result.gains]
     (out / 'metrics.json').write_text(json.dumps(m, indent=2, default=_json_default))
     return m
-
-
-def _json_default(o):
-    if isinstance(o, (np.floating, np.integer)):
-        return o.item()
-    if isinstance(o, np.ndarray):
-        return o.tolist()
-    raise TypeError(type(o).__name__)
 
 
 def main(argv=None) -> int:

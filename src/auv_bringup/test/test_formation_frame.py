@@ -13,9 +13,9 @@ import numpy as np
 from numpy.testing import assert_allclose
 import pytest
 
+from auv_analysis.metrics import (Histories, compute_metrics, formation_errors,
+                                  rudder_sign_flips, target_frame)
 from auv_bringup import runner
-from auv_bringup.metrics import (Histories, compute_metrics, formation_errors,
-                                 rudder_sign_flips, target_frame)
 from auv_bringup.scenario import load_scenario
 from auv_lq_controller.lq import PRINTED_K
 

@@ -85,3 +85,27 @@ def test_search_triangle_lead_in_front():
     wings = cfg.initial_states[1:, 3:5]
     assert sorted(round(x, 9) for x in wings[:, 0]) == [-10.0, 10.0]
     assert all(abs(y + 10.0) < 1e-9 for y in wings[:, 1])
+
+
+def test_write_params_writes_the_run_description_the_recorder_attaches(tmp_path):
+    import json
+
+    import yaml
+
+    from auv_bringup.graph_params import write_params
+    sc = load_scenario('scenario1', n_vehicles=4, duration=20.0)
+    write_params(sc, tmp_path)
+    run = json.loads((tmp_path / 'run.json').read_text())
+    cfg = build_configs(sc)
+    assert run['format'] == 'auv_run/1' and run['scenario'] == 'scenario1'
+    assert (run['n_vehicles'], run['dt'], run['n_steps'], run['seed']) == (4, 0.05, 400, 1)
+    assert (run['L'], run['W'], run['mode']) == (15.0, 10.0, 'lockstep')
+    assert run['track_slots'] == cfg.track_slots.tolist()
+    assert run['search_slots'] == cfg.search_slots.tolist()
+    assert run['thrust_max'] == cfg.vehicle_params.thrust_max
+    assert run['rudder_max'] == cfg.vehicle_params.rudder_max
+    params = yaml.safe_load((tmp_path / 'params.yaml').read_text())
+    recorder = params['/recorder']['ros__parameters']
+    assert recorder['config_files'][-1] == str((tmp_path / 'run.json').resolve())
+    assert recorder['compression'] == 'zstd'
+    assert 'auv_bag record / recorder' in (tmp_path / 'nodes.txt').read_text().splitlines()

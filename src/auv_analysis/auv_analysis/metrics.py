@@ -209,6 +209,49 @@ def neighbour_pairs(track_slots: np.ndarray) -> list[tuple[int, int]]:
     return [(int(order[i]), int(order[i + 1])) for i in range(len(order) - 1)]
 
 
+def _vehicle_metrics(h: Histories, i: int, t: np.ndarray, t_start: float,
+                     range_err: np.ndarray, up: np.ndarray) -> dict:
+    """Vehicle ``i``'s own figures over the steps it was up (``up``; all without failures)."""
+    dt = float(t[1] - t[0]) if len(t) > 1 else 0.0
+    ti = t[up]
+    err_i = range_err[up]
+    thrust = h.tau[:, i, 0]
+    rudder = h.tau[:, i, 1]
+    sat = ((thrust <= 1e-9) | (thrust >= h.thrust_max - 1e-9)
+           | (np.abs(rudder) >= h.rudder_max - 1e-9))[up]
+    sw = np.nonzero(h.mode[:, i] == 1)[0]
+    after = ti >= t_start
+    return {
+        'index': i,
+        'range_error_steady_m': _steady(err_i, ti, t_start),
+        'range_error_final_m': float(err_i[-1]) if len(err_i) else float('nan'),
+        'range_error_max_after_switch_m': float(np.max(err_i[after]))
+        if np.any(after) else float('nan'),
+        'settling_time_s': settling_time(err_i, ti, t_start),
+        'thrust_integral_Ns': float(np.sum(thrust) * dt),
+        'rudder_sq_integral_rad2s': float(np.sum(rudder ** 2) * dt),
+        'saturated_fraction': float(np.mean(sat)) if len(sat) else float('nan'),
+        'mode_switch_time_s': float(t[sw[0]]) if len(sw) else None,
+        'final_speed_mps': float(h.x[-1, i, 0]),
+        'max_speed_mps': float(np.max(h.x[up, i, 0])) if np.any(up) else float('nan'),
+        'rudder_sat_flips': rudder_sign_flips(rudder[up], h.rudder_max),
+    }
+
+
+def _spacing_metrics(h: Histories, pos: np.ndarray, t: np.ndarray, t_start: float) -> dict:
+    """Distance between neighbouring tracking slots vs W: ``{'a-b': {steady_m, ...}}``."""
+    spacing = {}
+    if h.track_slots is not None and h.n_vehicles > 1:
+        for a, b in neighbour_pairs(np.asarray(h.track_slots)):
+            d = np.linalg.norm(pos[:, a] - pos[:, b], axis=1)
+            spacing[f'{a}-{b}'] = {
+                'steady_m': _steady(d, t, t_start),
+                'steady_error_m': _steady(d - h.W, t, t_start),
+                'final_m': float(d[-1]),
+            }
+    return spacing
+
+
 def compute_metrics(h: Histories, links: dict | None = None) -> dict:
     """Metrics of a run (plain dict, JSON-ready).
 
@@ -224,7 +267,7 @@ def compute_metrics(h: Histories, links: dict | None = None) -> dict:
     With ``h.alive`` (vehicle losses), a vehicle's own figures cover the steps it was up,
     and ``formation`` (:func:`formation_metrics`) follows the vehicles that are up and how
     they re-form.  ``links`` (acoustic link counters ``{'j->i': {...}}``, e.g.
-    :attr:`auv_bringup.runner.RunResult.links`) adds the key ``links``
+    the monolithic runner's ``RunResult.links``) adds the key ``links``
     (:func:`link_metrics`).  Every other key is computed as without them.
     """
     t = np.asarray(h.t, float)
@@ -239,49 +282,13 @@ def compute_metrics(h: Histories, links: dict | None = None) -> dict:
 
     alive = (np.ones((len(t), n), bool) if h.alive is None
              else np.asarray(h.alive, bool))
-    vehicles = []
-    for i in range(n):
-        # a vehicle's own figures over the steps it was up (all of them without failures)
-        up = alive[:, i]
-        ti = t[up]
-        err_i = range_err[up, i]
-        thrust = h.tau[:, i, 0]
-        rudder = h.tau[:, i, 1]
-        sat = ((thrust <= 1e-9) | (thrust >= h.thrust_max - 1e-9)
-               | (np.abs(rudder) >= h.rudder_max - 1e-9))[up]
-        mode_i = h.mode[:, i]
-        sw = np.nonzero(mode_i == 1)[0]
-        after = ti >= t_start
-        vehicles.append({
-            'index': i,
-            'range_error_steady_m': _steady(err_i, ti, t_start),
-            'range_error_final_m': float(err_i[-1]) if len(err_i) else float('nan'),
-            'range_error_max_after_switch_m': float(np.max(err_i[after]))
-            if np.any(after) else float('nan'),
-            'settling_time_s': settling_time(err_i, ti, t_start),
-            'thrust_integral_Ns': float(np.sum(thrust) * dt),
-            'rudder_sq_integral_rad2s': float(np.sum(rudder ** 2) * dt),
-            'saturated_fraction': float(np.mean(sat)) if len(sat) else float('nan'),
-            'mode_switch_time_s': float(t[sw[0]]) if len(sw) else None,
-            'final_speed_mps': float(h.x[-1, i, 0]),
-            'max_speed_mps': float(np.max(h.x[up, i, 0])) if np.any(up) else float('nan'),
-            'rudder_sat_flips': rudder_sign_flips(rudder[up], h.rudder_max),
-        })
-
+    vehicles = [_vehicle_metrics(h, i, t, t_start, range_err[:, i], alive[:, i])
+                for i in range(n)]
     lead_idx = h.lead.astype(int)
     lead_pos = pos[np.arange(len(t)), lead_idx]
     lead_range = np.linalg.norm(h.target[:, 0:2] - lead_pos, axis=1)
     lead_dev = lead_range - h.L
-
-    spacing = {}
-    if h.track_slots is not None and n > 1:
-        for a, b in neighbour_pairs(np.asarray(h.track_slots)):
-            d = np.linalg.norm(pos[:, a] - pos[:, b], axis=1)
-            spacing[f'{a}-{b}'] = {
-                'steady_m': _steady(d, t, t_start),
-                'steady_error_m': _steady(d - h.W, t, t_start),
-                'final_m': float(d[-1]),
-            }
+    spacing = _spacing_metrics(h, pos, t, t_start)
     out = {
         'n_vehicles': n,
         'duration_s': float(t[-1] - t[0]) if len(t) else 0.0,
@@ -426,3 +433,12 @@ def summary_lines(m: dict) -> list[str]:
             f'{v["rudder_sat_flips"]}, top speed {v["max_speed_mps"]:.2f} m/s, thrust '
             f'integral {v["thrust_integral_Ns"]:.0f} N s')
     return lines
+
+
+def json_default(o):
+    """``json.dumps(default=...)`` for the numpy values in a metrics dict."""
+    if isinstance(o, (np.floating, np.integer)):
+        return o.item()
+    if isinstance(o, np.ndarray):
+        return o.tolist()
+    raise TypeError(type(o).__name__)

@@ -1,20 +1,23 @@
-"""``analyze``: runner folders, message -> histories rebuilding, and the error paths."""
+"""``analyze``: runner folders, CDR messages -> histories rebuilding, and the error paths."""
 
 import json
-import math
 import os
+import struct
 import subprocess
 import sys
 from pathlib import Path
-from types import SimpleNamespace as NS
 
 import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from auv_bringup import analyze, runner
-from auv_bringup.metrics import compute_metrics
+from auv_analysis import analyze, histories
+from auv_analysis.metrics import compute_metrics
+from auv_bringup import runner       # the reference histories (test only: bringup is above)
 from auv_bringup.scenario import load_scenario
+from auv_dynamics_sim.conversions import CmdCodec, OdomCodec, encode_clock
+from formation_planner.conversions import PacketCodec
+from target_sim.conversions import encode_target_odom
 
 DURATION = 40.0
 
@@ -48,75 +51,78 @@ def assert_metrics_equal(got, want, path='metrics', rtol=1e-12, atol=1e-12):
         assert_allclose(got, want, rtol=rtol, atol=atol, err_msg=path)
 
 
-# -- message conversions --------------------------------------------------------------------
+# -- messages as the graph encodes them (its own codecs: CDR bytes) ------------------------
 
-def _quat(yaw):
-    return NS(x=0.0, y=0.0, z=math.sin(yaw / 2.0), w=math.cos(yaw / 2.0))
+ODOM = OdomCodec('map', 'auv0/base_link')
+TARGET = OdomCodec('map', 'target')
+CMD = CmdCodec()
 
 
-def _stamp(t):
-    ns = int(round(t * 1e9))
-    return NS(sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000)
+def _ns(t):
+    return int(round(t * 1e9))
+
+
+def _string(text):
+    """CDR std_msgs/String (what the planner's /auvN/mode carries)."""
+    data = text.encode() + b'\x00'
+    return b'\x00\x01\x00\x00' + struct.pack('<I', len(data)) + data
 
 
 def _odom(t, s):
-    """Duck-typed nav_msgs/Odometry of state s = [u, v, r, X, Y, psi]."""
-    return NS(header=NS(stamp=_stamp(t), frame_id='map'),
-              pose=NS(pose=NS(position=NS(x=s[3], y=s[4], z=0.0), orientation=_quat(s[5]))),
-              twist=NS(twist=NS(linear=NS(x=s[0], y=s[1], z=0.0),
-                                angular=NS(x=0.0, y=0.0, z=s[2]))))
+    return ODOM.encode_state(_ns(t), s)
 
 
 def _target(t, tg):
-    return _odom(t, [tg[3], 0.0, 0.0, tg[0], tg[1], tg[2]])
+    return encode_target_odom(TARGET, _ns(t), tg[0], tg[1], tg[2], tg[3])
 
 
 def _cmd(t, tau):
-    return NS(header=NS(stamp=_stamp(t)), name=['propeller', 'rudder'],
-              position=[0.0, tau[1]], velocity=[], effort=[tau[0], 0.0])
+    return CMD.encode(_ns(t), tau[0], tau[1])
 
 
-def messages_of(h, dt, skip=()):
-    """The graph's topics for a runner result, in lockstep order (duck-typed messages).
+def messages_of(h, dt, skip=(), packets=False):
+    """The graph's topics for a runner result, in lockstep order (CDR bytes).
 
     Step k: /clock t_k, /target/odom, every /auvN/odom, the /auvN/mode changes, every
-    /auvN/reference, every /auvN/cmd. ``skip``: (topic, k) pairs left out.
+    /auvN/reference, every /auvN/cmd, and with ``packets`` every /acomms/auvN/state.
+    ``skip``: (topic, k) pairs left out.
     """
     out = []
     prev = None
+    coders = [PacketCodec(i) for i in range(h.n_vehicles)]
     for k in range(len(h.t)):
         t = k * dt
-        ns = int(round(t * 1e9))
-        step = [('/clock', ns, NS(clock=_stamp(t))), ('/target/odom', ns, _target(t, h.target[k]))]
+        ns = _ns(t)
+        step = [('/clock', ns, encode_clock(ns)), ('/target/odom', ns, _target(t, h.target[k]))]
         step += [(f'/auv{i}/odom', ns, _odom(t, h.x[k, i])) for i in range(h.n_vehicles)]
         for i in range(h.n_vehicles):
             if prev is None or h.mode[k, i] != prev[i]:
-                step.append((f'/auv{i}/mode', ns,
-                             NS(data='track' if h.mode[k, i] else 'search')))
+                step.append((f'/auv{i}/mode', ns, _string('track' if h.mode[k, i] else 'search')))
         prev = h.mode[k].copy()
         step += [(f'/auv{i}/reference', ns, _odom(t, h.x_ref[k, i]))
                  for i in range(h.n_vehicles)]
         step += [(f'/auv{i}/cmd', ns, _cmd(t, h.tau[k, i])) for i in range(h.n_vehicles)]
+        if packets:
+            step += [(f'/acomms/auv{i}/state', ns, coders[i].encode_packet(
+                ns, h.x[k, i], 'track' if h.mode[k, i] else 'search', None))
+                for i in range(h.n_vehicles)]
         out += [m for m in step if (m[0], k) not in skip]
     return out
 
 
-@pytest.mark.parametrize('yaw', [0.0, 0.3, math.pi / 2, -2.0, math.pi - 1e-9, -math.pi / 3])
-def test_yaw_from_quaternion(yaw):
-    assert_allclose(analyze.yaw_from_quaternion(_quat(yaw)), yaw, atol=1e-12)
-
-
-def test_conversions_known_answers():
+def test_the_graphs_codecs_decode_the_recorded_bytes():
     s = [1.5, -0.1, 0.02, 10.0, -20.0, 1.0]
-    assert_allclose(analyze.odom_to_state(_odom(0.3, s)), s, atol=1e-15)
-    assert_allclose(analyze.odom_to_target(_target(0.3, [1.0, 2.0, 0.5, 1.5])),
-                    [1.0, 2.0, 0.5, 1.5], atol=1e-15)
-    assert_allclose(analyze.cmd_to_tau(_cmd(0.0, [19.845, -0.2618])), [19.845, -0.2618])
-    assert analyze.stamp_ns(_stamp(12.3)) == 12_300_000_000
-    assert analyze.mode_to_int(NS(data='track')) == 1
-    assert analyze.mode_to_int(NS(data='search')) == 0
-    with pytest.raises(ValueError, match=r'effort\[0\].*position\[1\].*found 1 efforts'):
-        analyze.cmd_to_tau(NS(effort=[1.0], position=[0.0]))
+    streams = histories.collect([('/auv0/odom', 0, _odom(0.3, s)),
+                                 ('/target/odom', 0, _target(0.3, [1.0, 2.0, 0.5, 1.5])),
+                                 ('/auv0/cmd', 0, _cmd(0.3, [19.845, -0.2618])),
+                                 ('/auv0/mode', 0, _string('track')),
+                                 ('/auv0/lq/gain', 0, b'ignored: not read')], 'test')
+    assert_allclose(streams.odom[0][_ns(0.3)], s, atol=1e-15)
+    assert_allclose(streams.target[_ns(0.3)], [1.0, 2.0, 0.5, 1.5], atol=1e-15)
+    assert_allclose(streams.cmd[0][_ns(0.3)], [19.845, -0.2618])
+    assert streams.mode_events == [(0, _ns(0.3), 1)]
+    assert histories.route('/acomms/auv2/state') == ('packet', 2)
+    assert histories.route('/acomms/auv2/target') is None
 
 
 # -- histories from messages ----------------------------------------------------------------
@@ -127,7 +133,7 @@ def _kw(h, dt):
 
 def test_messages_rebuild_the_runner_histories(result):
     h, dt = result.histories, result.scenario.dt
-    got, notes = analyze.histories_from_messages(messages_of(h, dt), **_kw(h, dt))
+    got, notes = histories.histories_from_messages(messages_of(h, dt), **_kw(h, dt))
     assert notes == []
     assert_allclose(got.t, h.t, rtol=0, atol=0)
     assert_allclose(got.x[..., :5], h.x[..., :5], rtol=0, atol=0)
@@ -143,7 +149,7 @@ def test_messages_rebuild_the_runner_histories(result):
 
 def test_dt_inferred_and_defaults_without_configuration(result):
     h, dt = result.histories, result.scenario.dt
-    got, _ = analyze.histories_from_messages(messages_of(h, dt))
+    got, _ = histories.histories_from_messages(messages_of(h, dt))
     assert got.extra['dt'] == pytest.approx(dt, abs=1e-12)
     assert (got.L, got.W) == (15.0, 10.0)
     assert_allclose(got.track_slots, [[0, 0], [0, 10], [0, -10]])
@@ -155,7 +161,7 @@ def test_incomplete_tail_dropped_and_gaps_forward_filled(result):
     n = len(h.t)
     msgs = messages_of(h, dt, skip={('/auv1/cmd', n - 1), ('/auv2/reference', n - 1),
                                     ('/auv0/cmd', 100), ('/target/odom', 50)})
-    got, notes = analyze.histories_from_messages(msgs, **_kw(h, dt))
+    got, notes = histories.histories_from_messages(msgs, **_kw(h, dt))
     assert len(got.t) == n - 1, 'the last, incomplete step is dropped'
     assert any('dropped 1 incomplete trailing step' in s for s in notes)
     assert any('forward-filled 1 missing cmd' in s for s in notes)
@@ -168,7 +174,7 @@ def test_incomplete_tail_dropped_and_gaps_forward_filled(result):
 def test_lead_is_the_lowest_index_present(result):
     h, dt = result.histories, result.scenario.dt
     skip = {('/auv0/odom', k) for k in range(200, 210)}
-    got, notes = analyze.histories_from_messages(messages_of(h, dt, skip=skip), **_kw(h, dt))
+    got, notes = histories.histories_from_messages(messages_of(h, dt, skip=skip), **_kw(h, dt))
     assert list(got.lead[198:212]) == [0, 0] + [1] * 10 + [0, 0]
     assert_allclose(got.x[205, 0], h.x[199, 0]), 'a missing odometry holds the last state'
     assert any('forward-filled 10 missing odom' in s for s in notes)
@@ -178,12 +184,20 @@ def test_mode_placed_by_the_last_sim_time_before_it(result):
     h, dt = result.histories, result.scenario.dt
     msgs = messages_of(h, dt)
     # a latched 'search' before the first clock, and a late duplicate: no effect
-    msgs.insert(0, ('/auv0/mode', 0, NS(data='search')))
-    got, _ = analyze.histories_from_messages(msgs, **_kw(h, dt))
+    msgs.insert(0, ('/auv0/mode', 0, _string('search')))
+    got, _ = histories.histories_from_messages(msgs, **_kw(h, dt))
     np.testing.assert_array_equal(got.mode, h.mode)
     no_mode = [m for m in msgs if not m[0].endswith('/mode')]
-    got, notes = analyze.histories_from_messages(no_mode, **_kw(h, dt))
+    got, notes = histories.histories_from_messages(no_mode, **_kw(h, dt))
     assert not got.mode.any() and any('no /auvN/mode' in s for s in notes)
+
+
+def test_mode_from_the_stamped_packets_when_recorded(result):
+    h, dt = result.histories, result.scenario.dt
+    msgs = [m for m in messages_of(h, dt, packets=True) if not m[0].endswith('/mode')]
+    got, notes = histories.histories_from_messages(msgs, **_kw(h, dt))
+    np.testing.assert_array_equal(got.mode, h.mode)
+    assert not any('no /auvN/mode' in s for s in notes)
 
 
 @pytest.mark.parametrize('drop, match', [
@@ -194,16 +208,21 @@ def test_mode_placed_by_the_last_sim_time_before_it(result):
 def test_incomplete_recordings_are_errors(result, drop, match):
     h, dt = result.histories, result.scenario.dt
     msgs = [m for m in messages_of(h, dt) if m[0] not in drop]
-    with pytest.raises(analyze.AnalyzeError, match=match):
-        analyze.histories_from_messages(msgs, source='bag.mcap')
+    with pytest.raises(histories.AnalyzeError, match=match):
+        histories.histories_from_messages(msgs, source='bag.mcap')
 
 
 def test_malformed_message_is_an_error(result):
     h, dt = result.histories, result.scenario.dt
-    msgs = messages_of(h, dt)[:40] + [('/auv0/cmd', 0, NS(header=NS(stamp=_stamp(0.0)),
-                                                          effort=[], position=[]))]
-    with pytest.raises(analyze.AnalyzeError, match='malformed message on /auv0/cmd'):
-        analyze.histories_from_messages(msgs)
+    msgs = messages_of(h, dt)[:40] + [('/auv0/cmd', 0, _cmd(0.0, [1.0, 0.0])[:40])]
+    with pytest.raises(histories.AnalyzeError, match='malformed message on /auv0/cmd'):
+        histories.histories_from_messages(msgs)
+    bad_mode = PacketCodec(0).encode_packet(0, h.x[0, 0], 'search', None)
+    bad_mode = bad_mode[:len(bad_mode) - 85 * 8 + 37 * 8] + struct.pack('<d', 7.0) + \
+        bad_mode[len(bad_mode) - 85 * 8 + 38 * 8:]           # pose.covariance[30] = 7
+    with pytest.raises(histories.AnalyzeError, match='malformed message on /acomms/auv0/state'):
+        histories.histories_from_messages(messages_of(h, dt)[:40] +
+                                          [('/acomms/auv0/state', 0, bad_mode)])
 
 
 # -- runner folders -------------------------------------------------------------------------
@@ -238,7 +257,7 @@ def test_default_out_summary_and_no_figures(result, run_folder, capsys):
 
 def _run_cli(*args):
     env = dict(os.environ, PYTHONWARNINGS='ignore')
-    return subprocess.run([sys.executable, '-m', 'auv_bringup.analyze', *args],
+    return subprocess.run([sys.executable, '-m', 'auv_analysis.analyze', *args],
                           capture_output=True, text=True, env=env, timeout=120)
 
 
@@ -281,7 +300,7 @@ def test_error_paths_one_line_exit_2(tmp_path, run_folder):
 
 def test_installed_executable(run_folder, tmp_path):
     exe = Path(os.environ.get('AUV_WS', Path(__file__).parents[3])) / \
-        'install/auv_bringup/lib/auv_bringup/analyze'
+        'install/auv_analysis/lib/auv_analysis/analyze'
     assert exe.exists(), f'{exe} not installed (make build installs it)'
     p = subprocess.run([str(exe), str(tmp_path / 'nope')], capture_output=True, text=True,
                        timeout=120)
@@ -294,7 +313,7 @@ def test_installed_executable(run_folder, tmp_path):
 
 def test_plots_and_analyze_import_no_ros():
     """Both modules are pure (docs/INTERFACES.md: functional core): no rclpy, *_msgs or rosidl on import."""
-    probe = ('import sys, auv_bringup.plots, auv_bringup.analyze\n'
+    probe = ('import sys, auv_analysis.plots, auv_analysis.analyze\n'
              'top = {m.split(".")[0] for m in sys.modules}\n'
              'print(sorted(t for t in top if t == "rclpy" or t.endswith("_msgs")'
              ' or t.startswith("rosidl")))')

@@ -37,7 +37,7 @@ from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 
-from auv_bringup.metrics import SETTLE_TOL, Histories, formation_errors, neighbour_pairs
+from auv_analysis.metrics import SETTLE_TOL, Histories, formation_errors, neighbour_pairs
 
 __all__ = ['DPI', 'SNAPSHOT_INTERVAL', 'derived', 'figure_xy', 'figure_transition',
            'figure_turn', 'figure_states', 'figure_controls', 'figure_range_error',
@@ -67,7 +67,7 @@ def _color(i: int) -> str:
 # -- derived histories ----------------------------------------------------------------------
 
 def derived(h: Histories) -> dict:
-    """Arrays the figures show, computed as :func:`auv_bringup.metrics.compute_metrics` does.
+    """Arrays the figures show, computed as :func:`auv_analysis.metrics.compute_metrics` does.
 
     Returns
     -------
@@ -76,7 +76,7 @@ def derived(h: Histories) -> dict:
         ``target_range`` (n, N) m: distance from each vehicle to the target;
         ``lead_range`` (n,) m: distance from the lead (``h.lead``) to the target;
         ``spacing`` {(a, b): (n,) m}: distance between neighbouring tracking vehicles
-        (:func:`auv_bringup.metrics.neighbour_pairs` of ``h.track_slots``).
+        (:func:`auv_analysis.metrics.neighbour_pairs` of ``h.track_slots``).
     """
     pos = h.x[:, :, 3:5]
     range_error = np.linalg.norm(pos - h.x_ref[:, :, 3:5], axis=2)
@@ -514,7 +514,7 @@ def figure_formation_errors(h: Histories, metrics: Mapping | None = None,
                             title: str = '') -> Figure:
     """Along- and cross-track error of every vehicle from its slot, target frame.
 
-    :func:`auv_bringup.metrics.formation_errors`: the frame has x along the target's
+    :func:`auv_analysis.metrics.formation_errors`: the frame has x along the target's
     heading and y to port; the lead's slot is L behind the target on its track, a wing's
     is its formation offset from there.  This is the figure that shows whether the
     formation sits where the thesis puts it (a range plot does not: a lead abeam of the
@@ -574,7 +574,7 @@ def build_figures(h: Histories, metrics: Mapping | None = None,
     h : Histories
         The run (runner result or rebuilt from a bag).
     metrics : dict, optional
-        :func:`auv_bringup.metrics.compute_metrics` output (mode-switch time, steady values).
+        :func:`auv_analysis.metrics.compute_metrics` output (mode-switch time, steady values).
     title : str
         Prefix of every figure title, e.g. the scenario name.
     """

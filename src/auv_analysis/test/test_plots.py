@@ -1,4 +1,4 @@
-"""The chapter-6 figure set (auv_bringup.plots): every figure built, labelled, saved."""
+"""The chapter-6 figure set (auv_analysis.plots): every figure built, labelled, saved."""
 
 import matplotlib
 import matplotlib.image as mpimg
@@ -7,8 +7,9 @@ import pytest
 from matplotlib.figure import Figure
 from numpy.testing import assert_allclose
 
-from auv_bringup import plots, runner
-from auv_bringup.metrics import compute_metrics
+from auv_analysis import plots
+from auv_analysis.metrics import compute_metrics
+from auv_bringup import runner       # the reference histories (test only: bringup is above)
 from auv_bringup.scenario import load_scenario
 
 matplotlib.use('Agg')
@@ -199,7 +200,7 @@ def test_formation_errors_figure_shows_the_target_frame_errors(figs1, run1):
     ax_a, ax_c = fig.axes[:2]
     assert 'along-track error (m, symlog)' == ax_a.get_ylabel()
     assert 'cross-track error (m, symlog)' == ax_c.get_ylabel()
-    from auv_bringup.metrics import formation_errors
+    from auv_analysis.metrics import formation_errors
     ea, ec = formation_errors(h)
     for ax, err in ((ax_a, ea), (ax_c, ec)):
         lines = [ln for ln in ax.get_lines() if ln.get_label().startswith('auv')]

@@ -2,9 +2,11 @@
 
 The bag is written by the team's writer (``auv_bag.writer.BagWriter``) from a runner
 run: every topic the node graph publishes for the analysis, as real ROS 2 messages
-(``nav_msgs/msg/Odometry`` ...) serialized to CDR, stamped with the sim time of their
-step, in lockstep order, with the scenario stored in the bag. Then ``analyze`` reads it
-back with ``auv_bag.reader.BagReader`` and must reproduce the runner's metrics.
+(``nav_msgs/msg/Odometry`` ...) serialized to CDR by rclpy (not by the graph's codecs the
+analysis decodes with), stamped with the sim time of their step, in lockstep order, with the
+run description (``run.json``, as make_params writes it) stored in the bag; an older bag holds
+the scenario file instead.  Then ``analyze`` reads it back with ``auv_bag.reader.BagReader``
+and must reproduce the runner's metrics.
 
 The writer calls are gathered in :func:`_write_bag` (the one place to adapt if the
 writer's API changes).
@@ -20,11 +22,13 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from auv_bringup import analyze, runner
-from auv_bringup.metrics import compute_metrics
+from auv_analysis import analyze, inputs
+from auv_analysis.metrics import compute_metrics
+from auv_bag.writer import BagWriter
+from auv_bringup import runner       # the reference histories (test only: bringup is above)
+from auv_bringup.graph_params import build_configs, run_description
 from auv_bringup.scenario import load_scenario
 
-bag = pytest.importorskip('auv_bag.writer', reason='auv_bag.writer (BagWriter) not there')
 pytest.importorskip('nav_msgs.msg')
 
 from builtin_interfaces.msg import Time  # noqa: E402
@@ -100,7 +104,7 @@ def _write_bag(path, messages, attachments=()):
     the file on exit; ``.write(topic, msg, log_time_ns)`` (the type is the message's
     class, registered on first use); ``.add_attachment(name, data: bytes)``.
     """
-    with bag.BagWriter(path) as w:
+    with BagWriter(path) as w:
         for name, data in attachments:
             w.add_attachment(name, data)
         for topic, log_time, msg in messages:
@@ -116,8 +120,20 @@ def run():
 
 @pytest.fixture(scope='module')
 def bag_dir(run, tmp_path_factory):
+    """A bag as the launcher records it: the run description attached as run.json."""
     sc, r = run
     path = tmp_path_factory.mktemp('bags') / 'scenario1_bag'
+    described = json.dumps(run_description(sc, build_configs(sc), 'lockstep'))
+    return _write_bag(path, graph_messages(r.histories, sc.dt),
+                      attachments=[('scenario1.yaml', sc.path.read_bytes()),
+                                   ('run.json', described.encode())])
+
+
+@pytest.fixture(scope='module')
+def old_bag_dir(run, tmp_path_factory):
+    """A bag recorded before run.json: only the scenario file is attached."""
+    sc, r = run
+    path = tmp_path_factory.mktemp('bags') / 'old_bag'
     return _write_bag(path, graph_messages(r.histories, sc.dt),
                       attachments=[('scenario.yaml', sc.path.read_bytes())])
 
@@ -143,7 +159,7 @@ def test_bag_metrics_equal_runner_metrics(run, bag_dir, tmp_path, capsys):
     got = json.loads((out / 'metrics.json').read_text())
     _assert_metrics_equal(got, compute_metrics(r.histories))
     assert got['source_kind'] == 'bag' and got['scenario'] == 'scenario1'
-    assert 'attachment:scenario.yaml' in got['config_source']
+    assert got['config_source'].endswith('#attachment:run.json')
     assert got['vehicle_topics'] == ['/auv0', '/auv1', '/auv2']
     stdout = capsys.readouterr().out
     assert f'bag: {bag_dir}' in stdout
@@ -152,9 +168,10 @@ def test_bag_metrics_equal_runner_metrics(run, bag_dir, tmp_path, capsys):
 
 def test_bag_histories_equal_runner_histories(run, bag_dir):
     sc, r = run
-    h, info = analyze.load_bag(bag_dir)
-    want = r.histories
-    assert info['notes'] == []
+    loaded = inputs.load_bag(bag_dir)
+    h, want = loaded.histories, r.histories
+    assert loaded.notes == []
+    assert (h.thrust_max, h.rudder_max) == (want.thrust_max, want.rudder_max)
     assert_allclose(h.t, want.t, rtol=0, atol=0)
     assert_allclose(h.x[..., :5], want.x[..., :5], rtol=0, atol=0)
     assert_allclose(h.tau, want.tau, rtol=0, atol=0)
@@ -163,21 +180,40 @@ def test_bag_histories_equal_runner_histories(run, bag_dir):
 
 
 def test_mcap_file_and_default_configuration(run, bag_dir, tmp_path):
-    """The .mcap file alone; a bag without stored scenario falls back to --scenario/defaults."""
+    """The .mcap file alone; a bag without a stored run falls back to --scenario/defaults."""
     sc, r = run
     (mcap_file,) = sorted(bag_dir.glob('*.mcap'))
-    h, info = analyze.load_bag(mcap_file)
-    assert info['scenario'] == 'scenario1'
+    assert inputs.load_bag(mcap_file).scenario == 'scenario1'
     plain = _write_bag(tmp_path / 'plain', graph_messages(r.histories, sc.dt))
-    h, info = analyze.load_bag(plain)
-    assert info['config'].startswith('defaults')
-    _assert_metrics_equal(compute_metrics(h), compute_metrics(r.histories))
-    h, info = analyze.load_bag(plain, scenario='scenario1')
-    assert info['config'] == '--scenario scenario1'
+    loaded = inputs.load_bag(plain)
+    assert loaded.config.startswith('defaults') and loaded.notes[0] == loaded.config
+    _assert_metrics_equal(compute_metrics(loaded.histories), compute_metrics(r.histories))
+    for arg in ('scenario1', str(sc.path), str(tmp_path / 'run.json')):
+        (tmp_path / 'run.json').write_text(json.dumps(run_description(sc, build_configs(sc),
+                                                                      'lockstep')))
+        loaded = inputs.load_bag(plain, scenario=arg)
+        assert loaded.config == f'--scenario {arg}' and loaded.scenario == 'scenario1'
+        assert loaded.histories.extra['dt'] == sc.dt
+    with pytest.raises(ValueError, match='--scenario nope: expected a run.json'):
+        inputs.load_bag(plain, scenario='nope')
+
+
+def test_old_bag_reads_the_scenario_attachment_as_plain_yaml(run, old_bag_dir, tmp_path):
+    """Before run.json: L, W, slots and dt from the attached scenario file (no bringup)."""
+    sc, r = run
+    out = tmp_path / 'ana'
+    assert analyze.main([str(old_bag_dir), '--out', str(out), '--no-figures']) == 0
+    got = json.loads((out / 'metrics.json').read_text())
+    _assert_metrics_equal(got, compute_metrics(r.histories))
+    assert 'attachment:scenario.yaml' in got['config_source']
+    assert 'plain YAML' in got['config_source'] and got['scenario'] == 'scenario1'
+    loaded = inputs.load_bag(old_bag_dir)
+    assert_allclose(loaded.histories.track_slots, r.histories.track_slots)
+    assert loaded.histories.extra['dt'] == sc.dt
 
 
 def _cli(*args):
-    return subprocess.run([sys.executable, '-m', 'auv_bringup.analyze', *args],
+    return subprocess.run([sys.executable, '-m', 'auv_analysis.analyze', *args],
                           capture_output=True, text=True, timeout=120,
                           env=dict(os.environ, PYTHONWARNINGS='ignore'))
 
