@@ -17,11 +17,9 @@ set +u
 # shellcheck disable=SC1091
 . "$_here/install/setup.bash"
 export AUV_WS="$_here"
-# the packages' executables (what `ros2 run <pkg> <exe>` finds) on PATH: player, recorder,
-# analyze, make_params, lq_controller, ...
-for _d in "$_here"/install/*/lib/*/; do
-  case "$_d" in */lib/python*) continue ;; esac
-  case ":$PATH:" in *":${_d%/}:"*) ;; *) PATH="${_d%/}:$PATH" ;; esac
-done
-export PATH
-unset _here _d
+# install/setup.bash puts exactly one workspace command on PATH, `auv` (install/auv_cli/bin:
+# colcon adds a package's bin/ to PATH): `auv bag play`, `auv analyze`, ...  The packages'
+# executables stay in install/<pkg>/lib/<pkg>/, where `ros2 run <pkg> <exe>` finds them;
+# they are not put on PATH (generic names such as play, info, analyze, bench would shadow
+# other tools).
+unset _here

@@ -1,0 +1,1 @@
+"""``auv``: the workspace's one command on PATH (see :mod:`auv_cli.main`)."""
