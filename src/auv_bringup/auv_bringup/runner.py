@@ -39,7 +39,8 @@ from pathlib import Path
 
 import numpy as np
 
-from auv_bringup.metrics import Histories, compute_metrics, summary_lines
+from auv_analysis.metrics import Histories, compute_metrics, summary_lines
+from auv_analysis.metrics import json_default as _json_default
 from auv_bringup.scenario import ScenarioError, Scenario, load_scenario
 
 
@@ -195,7 +196,7 @@ class _Run:
                       mode=self.MODE, lead=self.LEAD, L=cfg.L, W=cfg.W,
                       thrust_max=cfg.vehicle_params.thrust_max,
                       rudder_max=cfg.vehicle_params.rudder_max, track_slots=cfg.track_slots,
-                      alive=self.ALIVE)
+                      alive=self.ALIVE, slot_offset=self.SLOT)
         return RunResult(scenario=self.sc, histories=h, x_final=np.array(self.x),
                          n_relin=np.array([tr.n_relin for tr in self.trackers]),
                          gains=self.gains, events=self.events, wall_time_s=wall,
@@ -275,14 +276,6 @@ def save(result: RunResult, out: Path) -> dict:
     m['first_gain'] = [g[0][1].tolist() if g else None for g in result.gains]
     (out / 'metrics.json').write_text(json.dumps(m, indent=2, default=_json_default))
     return m
-
-
-def _json_default(o):
-    if isinstance(o, (np.floating, np.integer)):
-        return o.item()
-    if isinstance(o, np.ndarray):
-        return o.tolist()
-    raise TypeError(type(o).__name__)
 
 
 def main(argv=None) -> int:
