@@ -149,7 +149,7 @@ def from_argument(arg: str, n_vehicles: int) -> RunInfo:
     if not path.is_file():
         name = path.name if path.suffix in ('.yaml', '.yml') else path.name + '.yaml'
         try:
-            path = find_config(name)
+            path = find_config(name, 'auv_bringup')     # the shipped scenarios
         except FileNotFoundError:
             raise ValueError(f'--scenario {arg}: expected a run.json, a scenario file or a '
                              'shipped scenario name, found no such file') from None

@@ -17,6 +17,7 @@ from auv_bringup import runner       # the reference histories (test only: bring
 from auv_bringup.scenario import load_scenario
 from auv_common.core.codecs import CmdCodec, OdomCodec, encode_clock
 from formation_planner.conversions import PacketCodec
+from formation_planner.planner import PeerMessage
 from target_sim.conversions import encode_target_odom
 
 DURATION = 40.0
@@ -89,7 +90,7 @@ def messages_of(h, dt, skip=(), packets=False):
     """
     out = []
     prev = None
-    coders = [PacketCodec(i) for i in range(h.n_vehicles)]
+    coder = PacketCodec(dt)
     for k in range(len(h.t)):
         t = k * dt
         ns = _ns(t)
@@ -103,9 +104,9 @@ def messages_of(h, dt, skip=(), packets=False):
                  for i in range(h.n_vehicles)]
         step += [(f'/auv{i}/cmd', ns, _cmd(t, h.tau[k, i])) for i in range(h.n_vehicles)]
         if packets:
-            step += [(f'/acomms/auv{i}/state', ns, coders[i].encode_packet(
-                ns, h.x[k, i], 'track' if h.mode[k, i] else 'search', None))
-                for i in range(h.n_vehicles)]
+            step += [(f'/acomms/auv{i}/state', ns, coder.encode(
+                ns, PeerMessage(i, t, h.x[k, i], 'track' if h.mode[k, i] else 'search'),
+                0, 0, h.track_slots[i])) for i in range(h.n_vehicles)]
         out += [m for m in step if (m[0], k) not in skip]
     return out
 
@@ -217,9 +218,8 @@ def test_malformed_message_is_an_error(result):
     msgs = messages_of(h, dt)[:40] + [('/auv0/cmd', 0, _cmd(0.0, [1.0, 0.0])[:40])]
     with pytest.raises(histories.AnalyzeError, match='malformed message on /auv0/cmd'):
         histories.histories_from_messages(msgs)
-    bad_mode = PacketCodec(0).encode_packet(0, h.x[0, 0], 'search', None)
-    bad_mode = bad_mode[:len(bad_mode) - 85 * 8 + 37 * 8] + struct.pack('<d', 7.0) + \
-        bad_mode[len(bad_mode) - 85 * 8 + 38 * 8:]           # pose.covariance[30] = 7
+    from auv_common.core import acoustic as A
+    bad_mode = A.encode_packet(A.Packet(0, 0, 7, -1, 0, (0.0, 0.0), tuple(h.x[0, 0])))
     with pytest.raises(histories.AnalyzeError, match='malformed message on /acomms/auv0/state'):
         histories.histories_from_messages(messages_of(h, dt)[:40] +
                                           [('/acomms/auv0/state', 0, bad_mode)])
