@@ -1,0 +1,1 @@
+"""Batch sweeps of seeded runs, mission evaluation, result tables and figures."""

@@ -1,0 +1,379 @@
+"""The one adapter to the project's other packages (scenarios, runner, metrics, bags).
+
+Every import of ``auv_bringup`` (and, through it, of the core packages) is in this module,
+inside the functions that need it, so that the packages can be reorganised by repointing
+the imports here.  Importing this module imports nothing of them, and nothing here imports
+ROS: bags are read through :func:`auv_bringup.analyze.load_bag` (which deserialises with
+rclpy, imported only when a bag is read).
+
+What the rest of ``auv_sweep`` gets from here:
+
+* :func:`scenario_file`, :func:`resolve_scenario` (validation through
+  :func:`auv_bringup.scenario.load_scenario`, errors as :class:`ScenarioInvalid`),
+  :func:`vehicle_params_sha256`, :func:`code_version`, :func:`find_sweep_spec`;
+* :func:`run_runner` and :func:`run_graph`: one case through the monolithic runner or one
+  launcher run of the node graph -> (metrics, :class:`~auv_sweep.conditions.Series`);
+* :func:`load_run`: a runner output folder or a bag -> (metrics, series, info), for
+  ``auv_evaluate``.
+"""
+
+from __future__ import annotations
+
+import functools
+import hashlib
+import json
+import os
+import platform
+import signal
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from auv_sweep.conditions import Series
+
+# packages whose sources compute a case (their fingerprint is part of every case key)
+CODE_PACKAGES = ('auv_dynamics_sim', 'auv_lq_controller', 'formation_planner', 'target_sim',
+                 'auv_bringup')
+# this package's modules that shape a case record (series, verdicts)
+OWN_MODULES = ('backends.py', 'conditions.py')
+
+
+class ScenarioInvalid(ValueError):
+    """The scenario loader refused a scenario: ``detail`` without the file, ``src`` it."""
+
+    def __init__(self, detail: str, src: str):
+        super().__init__(f'{src}: {detail}')
+        self.detail = detail
+        self.src = src
+
+
+class RunLoadError(ValueError):
+    """A run folder or bag cannot be read (one line)."""
+
+
+# -- scenarios ---------------------------------------------------------------------------------
+
+def _split_scenario_error(msg: str, src: str) -> str:
+    prefix = f'{src}: '
+    return msg[len(prefix):] if msg.startswith(prefix) else msg
+
+
+def scenario_file(name_or_path) -> Path:
+    """A shipped scenario name or a path -> the scenario file (absolute)."""
+    from auv_bringup.scenario import ScenarioError, resolve_scenario_path
+    try:
+        return Path(resolve_scenario_path(name_or_path)).resolve()
+    except ScenarioError as exc:
+        raise ScenarioInvalid(_split_scenario_error(str(exc), str(name_or_path)),
+                              str(name_or_path)) from None
+
+
+def resolve_scenario(base: Path, overrides: dict) -> dict:
+    """``load_scenario(base, overrides=overrides).data``: validated, defaults filled.
+
+    Raises
+    ------
+    ScenarioInvalid
+        The loader's one-line message split into the file and the rest.
+    """
+    from auv_bringup.scenario import ScenarioError, load_scenario
+    try:
+        return load_scenario(base, overrides=overrides).data
+    except ScenarioError as exc:
+        raise ScenarioInvalid(_split_scenario_error(str(exc), str(base)), str(base)) from None
+
+
+def scenario_from_data(data: dict, base: Path):
+    """A :class:`~auv_bringup.scenario.Scenario` of already resolved data (relative file
+    names in it are looked up beside ``base``, as the loader does)."""
+    from auv_bringup.scenario import Scenario
+    return Scenario(name=data['name'], path=Path(base), data=data)
+
+
+def vehicle_params_path(data: dict, base: Path) -> Path:
+    from auv_bringup.graph_params import vehicle_params_path as vpp
+    return Path(vpp(scenario_from_data(data, base)))
+
+
+def vehicle_params_sha256(data: dict, base: Path) -> str:
+    """SHA-256 of the vehicle parameter file the scenario names."""
+    return hashlib.sha256(vehicle_params_path(data, base).read_bytes()).hexdigest()
+
+
+def find_sweep_spec(name: str) -> Path | None:
+    """``config/sweeps/<name>.yaml`` of the workspace, or None."""
+    from auv_dynamics_sim.util import find_config
+    stem = name if name.endswith(('.yaml', '.yml')) else name + '.yaml'
+    try:
+        return find_config(f'sweeps/{stem}')
+    except FileNotFoundError:
+        return None
+
+
+# -- code fingerprint ----------------------------------------------------------------------------
+
+def _package_dir(name: str) -> Path:
+    import importlib.util
+    spec = importlib.util.find_spec(name)
+    if spec is None or not spec.submodule_search_locations:
+        raise RuntimeError(f'package {name} not importable (make build; source scripts/env.sh)')
+    return Path(list(spec.submodule_search_locations)[0]).resolve()
+
+
+def workspace() -> Path:
+    """The workspace root (``$AUV_WS``, else the checkout this file lives in)."""
+    ws = os.environ.get('AUV_WS')
+    if ws and (Path(ws) / 'scripts' / 'run_formation.sh').is_file():
+        return Path(ws)
+    return Path(__file__).resolve().parents[3]
+
+
+@functools.lru_cache(maxsize=None)
+def code_version(backend: str = 'runner') -> str:
+    """Fingerprint of the code that computes a case: SHA-256 (16 hex digits) over the
+    ``*.py`` sources of :data:`CODE_PACKAGES` (tests excluded), this package's
+    :data:`OWN_MODULES`, the launcher script for the graph backend, and the Python, numpy
+    and scipy versions.  Comments count: any edit of those files is a new version."""
+    import scipy
+    h = hashlib.sha256()
+    files = []
+    for pkg in CODE_PACKAGES:
+        root = _package_dir(pkg)
+        for p in sorted(root.rglob('*.py')):
+            rel = p.relative_to(root)
+            if '__pycache__' in rel.parts or 'test' in rel.parts:
+                continue
+            files.append((f'{pkg}/{rel.as_posix()}', p))
+    here = Path(__file__).resolve().parent
+    files += [(f'auv_sweep/{m}', here / m) for m in OWN_MODULES]
+    if backend == 'graph':
+        files.append(('scripts/run_formation.sh', workspace() / 'scripts' / 'run_formation.sh'))
+    for name, p in files:
+        h.update(name.encode() + b'\0' + p.read_bytes() + b'\0')
+    h.update(f'python {platform.python_version()} numpy {np.__version__} scipy '
+             f'{scipy.__version__} {backend}'.encode())
+    return h.hexdigest()[:16]
+
+
+def git_describe() -> str | None:
+    """``git describe --always --dirty`` of the workspace, or None (informational only)."""
+    try:
+        out = subprocess.run(['git', 'describe', '--always', '--dirty', '--tags'],
+                             cwd=workspace(), capture_output=True, text=True, timeout=10)
+    except (OSError, subprocess.SubprocessError):
+        return None
+    return out.stdout.strip() or None if out.returncode == 0 else None
+
+
+# -- metrics and series ----------------------------------------------------------------------------
+
+def json_ready(obj):
+    """Metrics as plain JSON data (numpy scalars and arrays converted), via a JSON round
+    trip so that a serial run and a Dask worker hand back the very same types."""
+    from auv_bringup.runner import _json_default
+    return json.loads(json.dumps(obj, default=_json_default))
+
+
+def series_from_histories(h) -> Series:
+    """The time series the conditions can name (:data:`auv_sweep.conditions.SERIES`)."""
+    from auv_bringup.metrics import alive_spacing_error, formation_errors, target_frame
+    t = np.asarray(h.t, float)
+    n = h.n_vehicles
+    alive = (np.ones((len(t), n), bool) if h.alive is None else np.asarray(h.alive, bool))
+    tracking = np.any(h.mode == 1, axis=1)
+    along, cross = target_frame(h)
+    li = h.lead.astype(int)
+    rows = np.arange(len(t))
+    la = np.where(tracking, along[rows, li], np.nan)
+    lc = np.where(tracking, cross[rows, li], np.nan)
+    pos = h.x[:, :, 3:5]
+    lead_range = np.linalg.norm(h.target[:, 0:2] - pos[rows, li], axis=1)
+    ea, ec = formation_errors(h)
+    switch = float(t[np.argmax(tracking)]) if np.any(tracking) else None
+    sep = np.full(len(t), np.nan)
+    for a in range(n):
+        for b in range(a + 1, n):
+            d = np.where(alive[:, a] & alive[:, b],
+                         np.linalg.norm(pos[:, a] - pos[:, b], axis=1), np.nan)
+            sep = np.fmin(sep, d)
+    labels = [int(v) for v in h.extra.get('vehicles', range(n))]
+    return Series(
+        t=t,
+        group={
+            'lead_along_offset_m': la,
+            'lead_along_error_m': la + float(h.L),
+            'lead_cross_offset_m': lc,
+            'lead_range_error_m': lead_range - float(h.L),
+            'spacing_error_m': alive_spacing_error(h, alive),
+            'min_separation_m': sep,
+            'lead_index': np.asarray([labels[i] for i in li], float),
+        },
+        vehicle={
+            'along_error_m': ea,
+            'cross_error_m': ec,
+            'slot_error_m': np.hypot(ea, ec),
+            'range_error_m': np.linalg.norm(pos - h.x_ref[:, :, 3:5], axis=2),
+            'speed_mps': np.asarray(h.x[:, :, 0], float),
+            'alive': alive.astype(float),
+            'mode': np.asarray(h.mode, float),
+        },
+        vehicles=labels,
+        lead0=labels[int(li[0])] if len(li) else 0,
+        switch_time=switch,
+    )
+
+
+def run_runner(data: dict, base: Path) -> tuple[dict, Series]:
+    """One case through the monolithic runner: (metrics as in run_scenario's metrics.json
+    without its wall-clock and gain entries, series)."""
+    from auv_bringup.metrics import compute_metrics
+    from auv_bringup.runner import run
+    result = run(scenario_from_data(data, base))
+    metrics = compute_metrics(result.histories, links=result.links)
+    return json_ready(metrics), series_from_histories(result.histories)
+
+
+def _alive_from_bag(reader_path: Path, h) -> np.ndarray | None:
+    """(n, N) live set of a bag from the last ``/sim/alive`` message, or None."""
+    from auv_bringup.bag import BagReader
+    reader = BagReader(reader_path)
+    try:
+        if '/sim/alive' not in reader.topics():
+            return None
+        last = None
+        for _topic, _type, _t, msg in reader.messages(topics=['/sim/alive']):
+            last = msg
+    finally:
+        reader.close()
+    if last is None:
+        return None
+    events = sorted((int(k), int(j), bool(a)) for j, k, a in json.loads(last.data)['events'])
+    dt = float(h.extra.get('dt', h.t[1] - h.t[0]))
+    steps = np.rint(np.asarray(h.t) / dt).astype(int)
+    column = {int(v): c for c, v in enumerate(h.extra.get('vehicles', range(h.n_vehicles)))}
+    alive = np.ones((len(steps), h.n_vehicles), bool)
+    for k, j, up in events:
+        if j in column:
+            alive[steps >= k, column[j]] = up
+    return alive
+
+
+def _load_bag(bag: Path, scenario=None):
+    from auv_bringup.analyze import AnalyzeError, load_bag
+    try:
+        h, info = load_bag(bag, scenario=scenario)
+        alive = _alive_from_bag(bag, h)
+    except (AnalyzeError, OSError, ValueError) as exc:
+        raise RunLoadError(' '.join(str(exc).split())) from None
+    if alive is not None:
+        h.alive = alive
+    return h, info
+
+
+def run_graph(data: dict, base: Path, out_dir: Path, timeout: float | None = None,
+              ) -> tuple[dict, Series]:
+    """One case through the node graph: ``scripts/run_formation.sh OUT.yaml --out OUT
+    --domain-id D --no-analysis`` on a domain claimed with :mod:`auv_sweep.domains` (the
+    lock is handed to the launcher and its nodes, so the id stays reserved until the last
+    of them exits), then the metrics of its bag through ``auv_bringup.analyze``.
+
+    Raises
+    ------
+    RuntimeError
+        The launcher failed (its exit code and last line) or the bag is incomplete.
+    """
+    import yaml
+
+    from auv_bringup.metrics import compute_metrics
+    from auv_sweep.domains import claim_domain
+    out_dir = Path(out_dir)
+    out_dir.parent.mkdir(parents=True, exist_ok=True)
+    scen = json.loads(json.dumps(data))             # a copy; inf survives (Infinity)
+    scen['vehicle']['params_file'] = str(vehicle_params_path(data, base))
+    case_yaml = out_dir.with_suffix('.yaml')
+    case_yaml.write_text(yaml.safe_dump(scen, sort_keys=False))
+    log_path = out_dir.with_suffix('.log')
+    with claim_domain() as dom, open(log_path, 'wb') as log:
+        cmd = ['bash', str(workspace() / 'scripts' / 'run_formation.sh'), str(case_yaml),
+               '--out', str(out_dir), '--domain-id', str(dom.id), '--no-analysis']
+        proc = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT,
+                                stdin=subprocess.DEVNULL, start_new_session=True,
+                                pass_fds=(dom.fd,))
+        try:
+            rc = proc.wait(timeout)
+        except BaseException:
+            for sig in (signal.SIGINT, signal.SIGKILL):
+                try:
+                    os.killpg(proc.pid, sig)
+                except ProcessLookupError:
+                    break
+                try:
+                    proc.wait(15)
+                    break
+                except subprocess.TimeoutExpired:
+                    continue
+            proc.wait()
+            raise
+    if rc != 0:
+        lines = [ln for ln in log_path.read_text(errors='replace').splitlines() if ln.strip()]
+        raise RuntimeError(f'launcher exited {rc} (log {log_path}): '
+                           f'{lines[-1] if lines else "no output"}')
+    h, info = _load_bag(out_dir / 'bag')
+    dropped = [n for n in info.get('notes', []) if n.startswith('dropped')]
+    if dropped:
+        raise RuntimeError(f'{out_dir / "bag"}: incomplete recording: {"; ".join(dropped)}')
+    return json_ready(compute_metrics(h)), series_from_histories(h)
+
+
+# -- existing runs (auv_evaluate) ----------------------------------------------------------------
+
+def load_run(path, scenario: str | None = None) -> tuple[dict, Series, dict]:
+    """A runner output folder (``histories.npz``), a launcher output folder (``bag/``) or
+    a bag (folder or ``.mcap``) -> (metrics, series, info).
+
+    Runner folders: the histories plus the live set the runner stored (``alive``), metrics
+    as ``run_scenario`` computes them (with the link counters of its ``metrics.json``).
+    Bags: the histories of ``auv_bringup.analyze.load_bag`` and the live set of
+    ``/sim/alive``.
+    """
+    from auv_bringup.analyze import AnalyzeError, load_run_folder
+    from auv_bringup.metrics import compute_metrics
+    p = Path(path)
+    if not p.exists():
+        raise RunLoadError(f'{p}: no such file or folder; expected a runner output folder '
+                           f'(histories.npz), a launcher output folder (bag/) or a bag')
+    if p.is_dir() and (p / 'histories.npz').is_file():
+        try:
+            h, info = load_run_folder(p)
+            with np.load(p / 'histories.npz') as d:
+                if 'alive' in d.files:
+                    h.alive = np.asarray(d['alive'], bool)
+        except (AnalyzeError, OSError, ValueError) as exc:
+            raise RunLoadError(' '.join(str(exc).split())) from None
+        links = None
+        mfile = p / 'metrics.json'
+        if mfile.is_file():
+            try:
+                stored = json.loads(mfile.read_text())
+                links = (stored.get('links') or {}).get('per_link')
+            except (OSError, ValueError, AttributeError):
+                links = None
+        metrics = compute_metrics(h, links=links)
+        info = dict(info, source=str(p))
+    else:
+        bag = p / 'bag' if p.is_dir() and (p / 'bag').is_dir() else p
+        h, info = _load_bag(bag, scenario=scenario)
+        metrics = compute_metrics(h)
+        info = dict(info, source=str(bag))
+    return json_ready(metrics), series_from_histories(h), info
+
+
+def one_line(exc: BaseException) -> str:
+    text = ' '.join(str(exc).split())
+    return text or type(exc).__name__
+
+
+def python() -> str:
+    return sys.executable

@@ -1,0 +1,86 @@
+"""ROS domain ids claimed with lock files, so that concurrent graph runs never share one.
+
+The same mechanism as the test session's (``conftest.py``): a domain id ``D`` is held by
+whoever holds an exclusive ``flock`` on ``<tmp>/auv-ros-domains/D.lock``.  The lock lives
+as long as an open file description of it does, so a process that passes the claim's
+``fd`` to its children (``subprocess.Popen(..., pass_fds=(claim.fd,))``) keeps the id
+reserved until the last of them exits, and a process that dies releases it without any
+clean-up.  Pure standard library.
+
+Usage::
+
+    with claim_domain() as dom:                # 101..231, the range of graph runs
+        subprocess.run([... '--domain-id', str(dom.id)], pass_fds=(dom.fd,))
+"""
+
+from __future__ import annotations
+
+import fcntl
+import os
+import tempfile
+from pathlib import Path
+
+# Fast DDS accepts 0..232; conftest.py gives pytest sessions 1..100 and graph runs 101..231
+GRAPH_RANGE = (101, 131)
+
+
+def lock_dir() -> Path:
+    """The folder of the lock files (shared with conftest.py's claims)."""
+    return Path(tempfile.gettempdir()) / 'auv-ros-domains'
+
+
+class DomainClaim:
+    """A held domain id: ``.id``, ``.fd`` (the locked file); :meth:`release` or ``with``."""
+
+    def __init__(self, domain_id: int, fd: int):
+        self.id = domain_id
+        self.fd = fd
+
+    def release(self) -> None:
+        if self.fd >= 0:
+            os.close(self.fd)          # closing the last description drops the flock
+            self.fd = -1
+
+    def __enter__(self) -> 'DomainClaim':
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.release()
+
+    def __repr__(self) -> str:
+        return f'DomainClaim({self.id}, {"held" if self.fd >= 0 else "released"})'
+
+
+def try_claim(domain_id: int) -> DomainClaim | None:
+    """Claim one id; None when another open lock (any process, this one too) holds it."""
+    d = lock_dir()
+    d.mkdir(parents=True, exist_ok=True)
+    fd = os.open(d / f'{int(domain_id)}.lock', os.O_CREAT | os.O_RDWR, 0o666)
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except OSError:
+        os.close(fd)
+        return None
+    return DomainClaim(int(domain_id), fd)
+
+
+def claim_domain(lo: int = GRAPH_RANGE[0], n: int = GRAPH_RANGE[1],
+                 start: int | None = None) -> DomainClaim:
+    """The first free id of ``lo .. lo+n-1``, searching from ``lo + start % n``.
+
+    ``start`` None: from a per-process offset (the pid), so that concurrent claimers
+    rarely probe the same files first.
+
+    Raises
+    ------
+    RuntimeError
+        Every id of the range is held (naming the range and the lock folder).
+    """
+    if start is None:
+        start = os.getpid() * 7
+    for off in range(n):
+        claim = try_claim(lo + (start + off) % n)
+        if claim is not None:
+            return claim
+    raise RuntimeError(f'no free ROS domain id in {lo}..{lo + n - 1}: all are held '
+                       f'(locks in {lock_dir()})')

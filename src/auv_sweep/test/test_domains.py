@@ -1,0 +1,48 @@
+"""ROS domain ids claimed with lock files (auv_sweep.domains), as conftest.py claims them."""
+
+import subprocess
+import sys
+
+from auv_sweep import domains
+
+PROBE = 'import sys; from auv_sweep import domains; c = domains.try_claim(int(sys.argv[1])); ' \
+        'print("free" if c else "held")'
+
+
+def probe(dom: int) -> str:
+    return subprocess.run([sys.executable, '-c', PROBE, str(dom)], capture_output=True,
+                          text=True, timeout=60, check=True).stdout.strip()
+
+
+def test_claims_are_distinct_and_exclusive_across_processes():
+    a = domains.claim_domain()
+    b = domains.claim_domain(start=a.id - domains.GRAPH_RANGE[0])   # starts at a's id
+    try:
+        assert a.id != b.id
+        assert all(101 <= d.id <= 231 for d in (a, b))
+        assert domains.try_claim(a.id) is None                   # this process, another fd
+        assert probe(a.id) == 'held'
+    finally:
+        a.release()
+        b.release()
+    assert probe(a.id) == 'free'
+
+
+def test_a_claim_passed_to_a_child_outlives_the_parents_fd():
+    claim = domains.claim_domain()
+    child = subprocess.Popen([sys.executable, '-c', 'import time; time.sleep(60)'],
+                             pass_fds=(claim.fd,))
+    try:
+        claim.release()
+        assert probe(claim.id) == 'held'             # the child holds the lock now
+    finally:
+        child.kill()
+        child.wait()
+    assert probe(claim.id) == 'free'
+
+
+def test_the_lock_files_are_conftests():
+    import conftest
+    mine = conftest.unique_domain_id()               # held by this pytest process
+    assert domains.lock_dir() == __import__('pathlib').Path(conftest._LOCK_DIR)
+    assert domains.try_claim(mine) is None
