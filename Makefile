@@ -8,7 +8,7 @@ BUILD_STAMP := install/.built
 SOURCES := $(shell find src -type f \( -name '*.py' -o -name 'package.xml' -o -name 'setup.cfg' \) -not -path '*/test/*' 2>/dev/null) $(wildcard config/*.yaml)
 ENV := source scripts/env.sh
 
-.PHONY: all venv build run test bench clean
+.PHONY: all venv build run sweep test bench clean
 
 all: build
 
@@ -34,6 +34,11 @@ $(BUILD_STAMP): | log
 # Scenario 1 with the default settings (see README for options).
 run: $(BUILD_STAMP)
 	$(ENV) && bash scripts/run_formation.sh $(ARGS)
+
+# A batch sweep of seeded runs (README "Sweeps"), e.g.
+#   make sweep ARGS='config/sweeps/loss_latency.yaml --out runs/sweeps/loss_latency --workers 2'
+sweep: $(BUILD_STAMP)
+	$(ENV) && auv_sweep $(ARGS)
 
 # The whole test suite: unit tests of the pure core and the real-process node tests.
 test: $(BUILD_STAMP)
