@@ -272,29 +272,9 @@ def _load_bag(bag: Path, scenario=None):
     return h, info
 
 
-def run_graph(data: dict, base: Path, out_dir: Path, timeout: float | None = None,
-              ) -> tuple[dict, Series]:
-    """One case through the node graph: ``scripts/run_formation.sh OUT.yaml --out OUT
-    --domain-id D --no-analysis`` on a domain claimed with :mod:`auv_sweep.domains` (the
-    lock is handed to the launcher and its nodes, so the id stays reserved until the last
-    of them exits), then the metrics of its bag through ``auv_bringup.analyze``.
-
-    Raises
-    ------
-    RuntimeError
-        The launcher failed (its exit code and last line) or the bag is incomplete.
-    """
-    import yaml
-
-    from auv_bringup.metrics import compute_metrics
+def _launch(case_yaml: Path, out_dir: Path, log_path: Path, timeout: float | None) -> int:
+    """One launcher run on a claimed domain; its exit code."""
     from auv_sweep.domains import claim_domain
-    out_dir = Path(out_dir)
-    out_dir.parent.mkdir(parents=True, exist_ok=True)
-    scen = json.loads(json.dumps(data))             # a copy; inf survives (Infinity)
-    scen['vehicle']['params_file'] = str(vehicle_params_path(data, base))
-    case_yaml = out_dir.with_suffix('.yaml')
-    case_yaml.write_text(yaml.safe_dump(scen, sort_keys=False))
-    log_path = out_dir.with_suffix('.log')
     with claim_domain() as dom, open(log_path, 'wb') as log:
         cmd = ['bash', str(workspace() / 'scripts' / 'run_formation.sh'), str(case_yaml),
                '--out', str(out_dir), '--domain-id', str(dom.id), '--no-analysis']
@@ -302,7 +282,7 @@ def run_graph(data: dict, base: Path, out_dir: Path, timeout: float | None = Non
                                 stdin=subprocess.DEVNULL, start_new_session=True,
                                 pass_fds=(dom.fd,))
         try:
-            rc = proc.wait(timeout)
+            return proc.wait(timeout)
         except BaseException:
             for sig in (signal.SIGINT, signal.SIGKILL):
                 try:
@@ -316,15 +296,66 @@ def run_graph(data: dict, base: Path, out_dir: Path, timeout: float | None = Non
                     continue
             proc.wait()
             raise
-    if rc != 0:
-        lines = [ln for ln in log_path.read_text(errors='replace').splitlines() if ln.strip()]
-        raise RuntimeError(f'launcher exited {rc} (log {log_path}): '
-                           f'{lines[-1] if lines else "no output"}')
-    h, info = _load_bag(out_dir / 'bag')
-    dropped = [n for n in info.get('notes', []) if n.startswith('dropped')]
-    if dropped:
-        raise RuntimeError(f'{out_dir / "bag"}: incomplete recording: {"; ".join(dropped)}')
-    return json_ready(compute_metrics(h)), series_from_histories(h)
+
+
+def run_graph(data: dict, base: Path, out_dir: Path, timeout: float | None = None,
+              retries: int = 1) -> tuple[dict, Series, list]:
+    """One case through the node graph: ``scripts/run_formation.sh OUT.yaml --out OUT
+    --domain-id D --no-analysis`` on a domain claimed with :mod:`auv_sweep.domains` (the
+    lock is handed to the launcher and its nodes, so the id stays reserved until the last
+    of them exits), then the metrics of its bag through ``auv_bringup.analyze``.
+
+    A failed launcher run (exit code != 0, or an incomplete bag) is kept as
+    ``OUT.failed<N>`` (and its log) and run again, up to ``retries`` times.  Returns
+    (metrics, series, the failures that were retried).
+
+    Raises
+    ------
+    RuntimeError
+        The last attempt failed (its exit code and last line, or the missing steps).
+    """
+    import shutil
+
+    import yaml
+
+    from auv_bringup.metrics import compute_metrics
+    out_dir = Path(out_dir)
+    out_dir.parent.mkdir(parents=True, exist_ok=True)
+    scen = json.loads(json.dumps(data))             # a copy; inf survives (Infinity)
+    scen['vehicle']['params_file'] = str(vehicle_params_path(data, base))
+    case_yaml = out_dir.with_suffix('.yaml')
+    case_yaml.write_text(yaml.safe_dump(scen, sort_keys=False))
+    log_path = out_dir.with_suffix('.log')
+    failures: list = []
+    for attempt in range(retries + 1):
+        if out_dir.exists():                        # a run of an interrupted sweep
+            shutil.rmtree(out_dir)
+        rc = _launch(case_yaml, out_dir, log_path, timeout)
+        error = None
+        if rc != 0:
+            lines = [ln for ln in log_path.read_text(errors='replace').splitlines()
+                     if ln.strip()]
+            errs = [ln for ln in lines if 'FAILED' in ln or 'exited with code' in ln]
+            error = (f'launcher exited {rc} (log {log_path}): '
+                     f'{(errs or lines or ["no output"])[0]}')
+        else:
+            h, info = _load_bag(out_dir / 'bag')
+            dropped = [n for n in info.get('notes', []) if n.startswith('dropped')]
+            if dropped:
+                error = f'{out_dir / "bag"}: incomplete recording: {"; ".join(dropped)}'
+        if error is None:
+            return json_ready(compute_metrics(h)), series_from_histories(h), failures
+        failures.append(error)
+        if attempt < retries:
+            keep = out_dir.with_name(f'{out_dir.name}.failed{attempt + 1}')
+            keep_log = out_dir.with_name(f'{keep.name}.log')
+            if keep.exists():
+                shutil.rmtree(keep)
+            if out_dir.exists():
+                out_dir.rename(keep)
+            log_path.rename(keep_log)
+            failures[-1] = error.replace(str(log_path), str(keep_log))
+    raise RuntimeError(error)
 
 
 # -- existing runs (auv_evaluate) ----------------------------------------------------------------
