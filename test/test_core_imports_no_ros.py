@@ -38,6 +38,17 @@ CORE_MODULES = (
     'auv_lq_controller.params',
     'formation_planner.params',
     'target_sim.params',
+    'auv_sweep.domains',
+    'auv_sweep.hashing',
+    'auv_sweep.table',
+    'auv_sweep.conditions',
+    'auv_sweep.spec',
+    'auv_sweep.backends',
+    'auv_sweep.figures',
+    'auv_sweep.engine',
+    'auv_sweep.bench',
+    'auv_sweep.cli',
+    'auv_sweep.evaluate',
 )
 
 _PROBE = r"""

@@ -8,7 +8,10 @@ rate of the lockstep loop: the launcher is run for two durations and
 Usage::
 
     bench [--scenario scenario1] [--vehicles 3 5 9] [--short 30] [--long 90]
-          [--out bench/results.json]
+          [--out bench/results.json] [--sweep-only]
+
+The last table is the sweep engine's throughput (``auv_sweep.bench``: a serial loop
+against Dask with 1 and 2 workers).
 """
 
 from __future__ import annotations
@@ -70,7 +73,11 @@ def main(argv=None) -> int:
     ap.add_argument('--no-container', action='store_true',
                     help='skip the all-nodes-in-one-process (--container) runs')
     ap.add_argument('--out', default='bench/results.json')
+    ap.add_argument('--sweep-only', action='store_true',
+                    help='only the sweep throughput (auv_sweep.bench), no graph runs')
     args = ap.parse_args(argv)
+    if args.sweep_only:
+        return _write(args.out, {'sweep': _sweep_throughput()})
     extra = [] if args.record else ['--no-record']
     domain = 150 + os.getpid() % 80
 
@@ -125,7 +132,18 @@ def main(argv=None) -> int:
               f'{results["graph_vs_runner"]:.3f}')
     print(f'peak RSS: runner process {results["runner"]["peak_rss_MiB"]:.0f} MiB, largest '
           f'node process {results["children_peak_rss_MiB"]:.0f} MiB')
-    out = Path(args.out)
+    results['sweep'] = _sweep_throughput()
+    return _write(args.out, results)
+
+
+def _sweep_throughput() -> dict:
+    """Sweep throughput: serial loop vs Dask 1 and 2 workers (auv_sweep's benchmark)."""
+    from auv_sweep.bench import sweep_throughput
+    return sweep_throughput()
+
+
+def _write(path: str, results: dict) -> int:
+    out = Path(path)
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(json.dumps(results, indent=2))
     print(f'wrote {out}')
