@@ -1,5 +1,5 @@
-# Mission conditions for the tracking scenarios (auv_evaluate, auv_sweep): is the formation
-# where the thesis puts it?  Format: README "Mission evaluation".
+# Mission conditions for the tracking scenarios (auv_evaluate RUN --conditions FILE; the
+# sweeps record each case's verdicts).  Format: README "Mission evaluation".
 conditions:
   - name: lead on track
     # the lead on the target's track over the steady window (last 20 % after the switch)
@@ -23,8 +23,17 @@ conditions:
     series: alive
     op: '=='
     value: true
-  - name: wings tracking by 12 s
+  - name: wings tracking within 3 s of the switch
     series: mode
     vehicles: wings
     reach: track
-    by: 12.0
+    by: switch+3
+  - name: formation within 8 m of its shape after the switch
+    series: spacing_error_m
+    after: switch
+    op: '<'
+    value: 8.0
+  - name: no two vehicles closer than 3 m
+    series: min_separation_m
+    op: '>='
+    value: 3.0

@@ -8,7 +8,8 @@ The same small sweep (scenario 1 over lossy links, 2 x 2 grid x 3 seeds = 12 cas
 ``duration`` sim seconds, with the shipped conditions) runs
 
 * ``serial``: :func:`auv_sweep.engine.compute_case` in a loop in this process (modules
-  already imported: the floor of the per-case cost);
+  already imported: the floor of the per-case cost), first and again last: the baseline is
+  the mean of the two, and their ratio shows how much the machine's load drifted;
 * ``dask N``: on a fresh ``LocalCluster`` of N worker processes, twice: ``cold`` (the
   workers import the code during the first cases) and ``warm`` (the same cases again under
   new task keys).  Cluster start-up is timed separately.
@@ -70,8 +71,7 @@ def sweep_throughput(workers=(1, 2), duration: float = 60.0, log=print) -> dict:
     with serial:
         wall, ref = _timed(serial, tasks)
     strip = {r['key']: _strip(r) for r in ref}
-    rows = [{'engine': 'serial loop, one process', 'workers': 0, 'cluster_start_s': 0.0,
-             'wall_cold_s': wall, 'wall_warm_s': wall}]
+    rows = []
     for w in workers:
         ex = _Executor(w, None)
         t0 = time.perf_counter()
@@ -83,6 +83,13 @@ def sweep_throughput(workers=(1, 2), duration: float = 60.0, log=print) -> dict:
         rows.append({'engine': f'dask LocalCluster, {w} worker{"s" if w > 1 else ""}',
                      'workers': w, 'cluster_start_s': start, 'wall_cold_s': cold,
                      'wall_warm_s': warm, 'identical_to_serial': same})
+    with serial:
+        wall2, ref2 = _timed(serial, tasks)
+    same2 = {r['key']: _strip(r) for r in ref2} == strip
+    mean = (wall + wall2) / 2
+    rows.insert(0, {'engine': 'serial loop, one process', 'workers': 0, 'cluster_start_s': 0.0,
+                    'wall_cold_s': mean, 'wall_warm_s': mean, 'wall_first_s': wall,
+                    'wall_last_s': wall2, 'identical_to_serial': same2})
     base = 60.0 * n / rows[0]['wall_warm_s']
     for r in rows:
         r['cases_per_min_cold'] = 60.0 * n / r['wall_cold_s']
@@ -101,7 +108,9 @@ def sweep_throughput(workers=(1, 2), duration: float = 60.0, log=print) -> dict:
             f'{r["warm_vs_serial"]:.2f} | {r["cases_per_min_cold"]:.0f} | '
             f'{r["cold_vs_serial"]:.2f} | {r["with_start_vs_serial"]:.2f} |')
     ok = all(r.get('identical_to_serial', True) for r in rows)
-    log(f'results identical to the serial loop: {"yes" if ok else "NO"}')
+    log(f'serial loop: {rows[0]["wall_first_s"]:.1f} s first, {rows[0]["wall_last_s"]:.1f} s '
+        f'last (load drift x{rows[0]["wall_last_s"] / rows[0]["wall_first_s"]:.2f}); results '
+        f'identical to the serial loop: {"yes" if ok else "NO"}')
     return {'cases': n, 'duration_s': duration, 'rows': rows, 'identical': ok}
 
 

@@ -141,7 +141,8 @@ class _Executor:
             else:
                 self.cluster = LocalCluster(
                     n_workers=self.workers, threads_per_worker=1, processes=True,
-                    host='127.0.0.1', dashboard_address=None, silence_logs=logging.ERROR)
+                    host='127.0.0.1', dashboard_address=None,
+                    silence_logs=logging.CRITICAL)   # task errors come back as futures
                 self.client = Client(self.cluster)
         return self
 
