@@ -156,7 +156,12 @@ class _Executor:
         """Yield (task, record or None, error message or None) as cases finish."""
         if self.client is None:
             for task in tasks:
-                yield task, compute_case(task), None
+                try:
+                    rec = compute_case(task)
+                except Exception as exc:          # a graph failure: not recorded
+                    yield task, None, backends.one_line(exc)
+                else:
+                    yield task, rec, None
             return
         from distributed import as_completed
         token = uuid.uuid4().hex[:8]

@@ -313,3 +313,15 @@ def test_a_changed_base_recomputes_what_it_changes(tmp_path):
     assert len(list((out / 'cases').glob('*.json'))) == 4      # the old records stay
     rows = table_without_wall_time(out)
     assert len(rows) == 2 and all(r['W_m'] == '12.0' for r in rows)
+
+
+def test_a_worker_with_other_code_refuses_and_nothing_is_recorded(tmp_path):
+    from auv_sweep import backends, engine
+    task = {'key': 'k', 'backend': 'runner', 'code': 'not-this-code', 'base': '', 'data': {},
+            'params': {}, 'seed': 1, 'conditions': None}
+    with pytest.raises(engine.CodeMismatch, match='has code .* the client not-this-code'):
+        engine.compute_case(task)
+    assert backends.code_version('runner') != 'not-this-code'
+    with engine._Executor(0, None) as ex:
+        [(t, rec, err)] = list(ex.results([task]))
+    assert rec is None and 'start the workers from the same workspace' in err
