@@ -17,7 +17,7 @@ ROSIDL_CMAKE_ARGS = -DPython3_EXECUTABLE=$(CURDIR)/$(VENV)/bin/python3 \
   -DBUILD_TESTING=OFF
 ENV := source scripts/env.sh
 
-.PHONY: all venv build run test bench clean
+.PHONY: all venv build run sweep test bench clean
 
 all: build
 
@@ -48,12 +48,17 @@ $(BUILD_STAMP): | log
 run: $(BUILD_STAMP)
 	$(ENV) && bash scripts/run_formation.sh $(ARGS)
 
+# A batch sweep of seeded runs (README "Sweeps"), e.g.
+#   make sweep ARGS='config/sweeps/loss_latency.yaml --out runs/sweeps/loss_latency --workers 2'
+sweep: $(BUILD_STAMP)
+	$(ENV) && auv_sweep $(ARGS)
+
 # The whole test suite: unit tests of the pure core and the real-process node tests.
 test: $(BUILD_STAMP)
 	$(ENV) && python -m pytest $(PYTEST_ARGS)
 
 bench: $(BUILD_STAMP)
-	$(ENV) && python -m auv_bringup.bench $(ARGS)
+	$(ENV) && python -m auv_bringup.bench $(ARGS) && python -m auv_sweep.bench --out bench/sweep.json
 
 clean:
 	rm -rf build install log

@@ -62,6 +62,17 @@ CORE_MODULES = (
     'target_sim.params',
     'auv_common.core.cdr',
     'auv_common.core.acoustic',
+    'auv_common.core.domains',
+    'auv_sweep.hashing',
+    'auv_sweep.table',
+    'auv_sweep.conditions',
+    'auv_sweep.spec',
+    'auv_sweep.backends',
+    'auv_sweep.figures',
+    'auv_sweep.engine',
+    'auv_sweep.bench',
+    'auv_sweep.cli',
+    'auv_sweep.evaluate',
 )
 
 _PROBE = r"""

@@ -43,9 +43,12 @@ def _imports(path: Path) -> set[str]:
     return out
 
 
+INTERFACES = {'auv_interfaces', 'tf2_msgs'}       # message packages: layer 0, open to all
+
+
 def project_imports() -> dict[str, dict[str, set[str]]]:
     """package -> {imported project package -> files that import it} (code, not tests)."""
-    pkgs = {p.parent.name for p in SRC.glob('*/package.xml')}
+    pkgs = {p.parent.name for p in SRC.glob('*/package.xml')} - INTERFACES
     graph: dict[str, dict[str, set[str]]] = {}
     for pkg in sorted(pkgs):
         code = SRC / pkg / pkg

@@ -9,6 +9,9 @@ Usage::
 
     bench [--scenario scenario1] [--vehicles 3 5 9] [--short 30] [--long 90]
           [--out bench/results.json]
+
+The sweep engine's throughput has its own benchmark (``python -m auv_sweep.bench``);
+``make bench`` runs both.
 """
 
 from __future__ import annotations
@@ -125,7 +128,11 @@ def main(argv=None) -> int:
               f'{results["graph_vs_runner"]:.3f}')
     print(f'peak RSS: runner process {results["runner"]["peak_rss_MiB"]:.0f} MiB, largest '
           f'node process {results["children_peak_rss_MiB"]:.0f} MiB')
-    out = Path(args.out)
+    return _write(args.out, results)
+
+
+def _write(path: str, results: dict) -> int:
+    out = Path(path)
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(json.dumps(results, indent=2))
     print(f'wrote {out}')
