@@ -11,7 +11,7 @@ setup(
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         ('share/' + package_name, ['package.xml']),
-        ('share/' + package_name + '/config', glob.glob('../../config/remus100.yaml')),
+        ('share/' + package_name + '/config', sorted(glob.glob('../../config/remus100*.yaml'))),
     ],
     install_requires=['setuptools'],
     zip_safe=True,

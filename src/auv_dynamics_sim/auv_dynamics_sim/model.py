@@ -41,8 +41,31 @@ small fixed rudder (0.001 rad, cruise thrust 3.645 N), settles on a circle of ra
 1.34 m at u = 0.45 m/s; only the closed loop is stable.  A positive rudder gives a
 negative yaw rate (``N_deltar < 0``).
 
+A third profile, ``'fossen'``, is Fossen's REMUS 100 (MSS ``remus100.m``,
+PythonVehicleSimulator ``remus100.py``) reduced to the horizontal plane, with actuator
+states: see :mod:`auv_dynamics_sim.fossen`.  :func:`load_params` returns its
+:class:`~auv_dynamics_sim.fossen.FossenParams` (``n_states = 8``, state
+``[u, v, r, X, Y, psi, delta_r, n]``) and :func:`derivatives` / :func:`rk4_step` dispatch
+to it; :class:`RemusParams` has ``n_states = 6``.
+
+Ocean current
+-------------
+``current=(Vx, Vy)`` (m/s, map frame, the direction the water moves toward), held over a
+step.  Every profile uses the relative-velocity form (Fossen's Handbook, section 10.3 in
+the numbering MSS ``oceanCurrents.m`` cites; MSS issue #17: a vehicle drifting with the
+water feels no force): with the body-frame current
+``u_c = Vx cos psi + Vy sin psi``, ``v_c = -Vx sin psi + Vy cos psi`` and
+``nu_r = [u - u_c, v - v_c, r]``, every term of (5.18)-(5.20) -- drag, lift, the fin term
+``u_r^2 delta_r`` and the Coriolis/added-mass terms ``(X_vr + m) v_r r``,
+``(Y_ur - m) u_r r`` -- is evaluated at ``nu_r`` (``M_RB nu_dot + C_RB(nu) nu =
+M_RB nu_r_dot + C_RB(nu_r) nu_r`` for a current constant in the map frame), and
+``nu_dot = nu_r_dot + [r v_c, -r u_c, 0]`` (the body-frame current turns with the hull);
+the kinematics use the absolute ``u, v`` (velocities over ground).  ``current`` None or
+(0, 0) runs today's arithmetic unchanged: bit-identical results (tested).
+
 Performance: the scalar math is done with Python floats and :mod:`math` (no per-element
-numpy); one :func:`rk4_step` costs about 7-8 us here (2-core machine, CPython 3.11).
+numpy); one :func:`rk4_step` of the seed profile without current costs about 6 us here
+(2-core machine, CPython 3.11); with a current about 1.5x that.
 """
 
 from __future__ import annotations
@@ -52,16 +75,18 @@ from dataclasses import dataclass, field
 import math
 import numbers
 from pathlib import Path
-from typing import Any, Mapping, Sequence
+from typing import Any, ClassVar, Mapping, Sequence
 
 import numpy as np
 import yaml
 
 from auv_dynamics_sim.util import find_config
 
-PROFILES = ('seed', 'coupled')
+THESIS_PROFILES = ('seed', 'coupled')
+PROFILES = ('seed', 'coupled', 'fossen')
 FINS = ('code', 'table')
 CONFIG_NAME = 'remus100.yaml'
+FOSSEN_CONFIG_NAME = 'remus100_fossen.yaml'
 
 # Fields that must be strictly positive (mass, inertia, density, lengths, areas, limits).
 _POSITIVE = (
@@ -91,7 +116,11 @@ class RemusParams:
         ``M[2,2] = I_zz - N_rdot``, identity elsewhere.
     rudder_max : float
         rad, rudder limit ``rudder_max_deg * pi / 180`` (eq 7.30: 0.2618 rad).
+    n_states : int
+        6, the length of the state (class constant; the fossen profile has 8).
     """
+
+    n_states: ClassVar[int] = 6
 
     # --- model selection
     profile: str = 'seed'          # 'seed' (auvProc.m arithmetic) | 'coupled' (eqs 5.18-5.20)
@@ -265,7 +294,7 @@ class RemusParams:
 
 _NUMERIC = tuple(f.name for f in dataclasses.fields(RemusParams)
                  if f.init and f.name not in ('profile', 'fins'))
-_STRING = {'profile': PROFILES, 'fins': FINS}
+_STRING = {'profile': THESIS_PROFILES, 'fins': FINS}
 
 
 def _validate_values(values: Mapping[str, Any], where: str) -> None:
@@ -309,23 +338,27 @@ def _validate_values(values: Mapping[str, Any], where: str) -> None:
 
 
 def load_params(path: str | Path | None = None, profile: str | None = 'seed',
-                fins: str | None = None) -> RemusParams:
+                fins: str | None = None):
     """Read, validate and build the vehicle parameters.
 
     Parameters
     ----------
     path : str or Path, optional
         YAML file with one key per :class:`RemusParams` field (a plain mapping, or a ROS 2
-        params file ``{'/**': {'ros__parameters': {...}}}``).  None: the shipped
-        ``config/remus100.yaml`` (found by :func:`auv_dynamics_sim.util.find_config`).
-    profile : {'seed', 'coupled'} or None
+        params file ``{'/**': {'ros__parameters': {...}}}``), or for the fossen profile one
+        key per :class:`~auv_dynamics_sim.fossen.FossenParams` field.  None: the shipped
+        ``config/remus100.yaml`` (``config/remus100_fossen.yaml`` for ``'fossen'``), found
+        by :func:`auv_dynamics_sim.util.find_config`.
+    profile : {'seed', 'coupled', 'fossen'} or None
         Dynamics profile; None takes the file's ``profile`` key.
     fins : {'code', 'table'} or None
-        Fin coefficient model; None takes the file's ``fins`` key.
+        Fin coefficient model of the thesis profiles; None takes the file's ``fins`` key.
+        Ignored by ``'fossen'`` (its rudder is ``CL_delta_r`` of its file).
 
     Returns
     -------
-    RemusParams
+    RemusParams or FossenParams
+        ``n_states`` is 6 (seed, coupled) or 8 (fossen).
 
     Raises
     ------
@@ -336,7 +369,13 @@ def load_params(path: str | Path | None = None, profile: str | None = 'seed',
     FileNotFoundError
         When the file does not exist.
     """
+    if profile == 'fossen':
+        from auv_dynamics_sim.fossen import load_fossen
+        return load_fossen(path if path is not None else find_config(FOSSEN_CONFIG_NAME))
     p = Path(path) if path is not None else find_config(CONFIG_NAME)
+    if profile is not None and profile not in THESIS_PROFILES:
+        raise ValueError(f'{p}: key {"profile"!r}: expected one of {list(PROFILES)}, found '
+                         f'{profile!r}')
     with open(p, encoding='utf-8') as fh:
         try:
             data = yaml.safe_load(fh)
@@ -351,6 +390,9 @@ def load_params(path: str | Path | None = None, profile: str | None = 'seed',
         raise ValueError(f'{p}: expected a mapping of parameter names to values, found '
                          f'{type(data).__name__}')
     values = dict(data)
+    if profile is None and values.get('profile') == 'fossen':
+        from auv_dynamics_sim.fossen import load_fossen
+        return load_fossen(p)
     if profile is not None:
         values['profile'] = profile
     if fins is not None:
@@ -444,24 +486,38 @@ def saturate(tau: Sequence[float], params: RemusParams) -> np.ndarray:
     return np.array(_saturate(tau, params._coef))
 
 
-def derivatives(x: Sequence[float], tau: Sequence[float], params: RemusParams) -> np.ndarray:
+def derivatives(x: Sequence[float], tau: Sequence[float], params: RemusParams,
+                current: Sequence[float] | None = None) -> np.ndarray:
     """State derivative of the REMUS 3-DOF model, eqs (5.18)-(5.23).
 
     Parameters
     ----------
-    x : array_like, shape (6,)
-        ``[u m/s, v m/s, r rad/s, X m, Y m, psi rad]``.
+    x : array_like, shape (n_states,)
+        ``[u m/s, v m/s, r rad/s, X m, Y m, psi rad]`` (fossen: then ``delta_r rad, n rpm``);
+        ``u, v`` over ground.
     tau : array_like, shape (2,)
         ``[thrust N, rudder rad]``; saturated to the plant limits first (thrust
         ``[0, 19.845]`` N, rudder +-15 deg).
-    params : RemusParams
-        ``params.profile`` selects ``'seed'`` (auvProc.m) or ``'coupled'`` arithmetic.
+    params : RemusParams or FossenParams
+        ``params.profile`` selects ``'seed'`` (auvProc.m), ``'coupled'`` arithmetic or
+        ``'fossen'`` (:func:`auv_dynamics_sim.fossen.derivatives`).
+    current : array_like, shape (2,), optional
+        ``(Vx, Vy)`` m/s, map frame, direction the water moves toward (module docstring,
+        "Ocean current").  None or (0, 0): today's arithmetic, bit-identical.
 
     Returns
     -------
-    numpy.ndarray, shape (6,)
+    numpy.ndarray, shape (n_states,)
         ``xdot`` (m/s^2, m/s^2, rad/s^2, m/s, m/s, rad/s).  The inputs are not modified.
+
+    Raises
+    ------
+    ValueError
+        A ``current`` that is not two finite numbers (one line naming it), a wrong-size
+        ``x`` or ``tau``.
     """
+    if current is not None or params.profile == 'fossen':
+        return _derivatives_other(x, tau, params, current)
     c = params._coef
     u, v, r, _, _, psi = _as_floats(x, 6, 'x')
     thrust, rudder = _saturate(tau, c)
@@ -470,7 +526,7 @@ def derivatives(x: Sequence[float], tau: Sequence[float], params: RemusParams) -
 
 
 def rk4_step(x: Sequence[float], tau: Sequence[float], dt: float, params: RemusParams,
-             substeps: int = 1) -> np.ndarray:
+             substeps: int = 1, current: Sequence[float] | None = None) -> np.ndarray:
     """Advance the state by ``dt`` with classical RK4 (eq 7.33), as ``auvProc.m``.
 
     The input is held constant (zero-order hold) and saturated first.  Each of the
@@ -480,21 +536,27 @@ def rk4_step(x: Sequence[float], tau: Sequence[float], dt: float, params: RemusP
 
     Parameters
     ----------
-    x : array_like, shape (6,)
-        State ``[u, v, r, X, Y, psi]`` (m/s, m/s, rad/s, m, m, rad).
+    x : array_like, shape (n_states,)
+        State ``[u, v, r, X, Y, psi]`` (m/s, m/s, rad/s, m, m, rad); fossen: 8 states
+        (:func:`auv_dynamics_sim.fossen.rk4_step`).
     tau : array_like, shape (2,)
         ``[thrust N, rudder rad]``.
     dt : float
         Step, s (> 0).
-    params : RemusParams
+    params : RemusParams or FossenParams
     substeps : int
         Number of RK4 sub-steps (>= 1).
+    current : array_like, shape (2,), optional
+        ``(Vx, Vy)`` m/s, map frame, held over the step (see :func:`derivatives`).  None
+        or (0, 0): today's arithmetic, bit-identical.
 
     Returns
     -------
-    numpy.ndarray, shape (6,)
+    numpy.ndarray, shape (n_states,)
         The state at ``t + dt``; the heading is not wrapped (as in auvProc.m).
     """
+    if current is not None or params.profile == 'fossen':
+        return _rk4_other(x, tau, dt, params, substeps, current)
     if not dt > 0.0:
         raise ValueError(f'rk4_step: dt: expected > 0 s, found {dt!r}')
     if substeps < 1:
@@ -536,3 +598,111 @@ def rk4_step(x: Sequence[float], tau: Sequence[float], dt: float, params: RemusP
         Y = Y + k1y / 6 + k2y / 3 + k3y / 3 + h * a5 / 6
         psi = psi + k1p / 6 + k2p / 3 + k3p / 3 + h * a6 / 6
     return np.array((u, v, r, X, Y, psi))
+
+
+# ------------------------------------------------------------------------------------------
+# ocean current (relative-velocity form) and the fossen profile
+
+def _with_current(f0):
+    """Relative-velocity version of a thesis right-hand side (non-zero current only).
+
+    Every dynamic term of (5.18)-(5.20) sees ``nu_r = nu - nu_c``; ``nu_dot = nu_r_dot +
+    [r v_c, -r u_c, 0]``; the kinematics use the absolute ``u, v``.
+    """
+    def f(u, v, r, psi, T, dr, c, vx, vy):
+        cp = math.cos(psi)
+        sp = math.sin(psi)
+        uc = vx * cp + vy * sp
+        vc = -vx * sp + vy * cp
+        a1, a2, a3, _, _, _ = f0(u - uc, v - vc, r, psi, T, dr, c)
+        return a1 + r * vc, a2 - r * uc, a3, u * cp - v * sp, u * sp + v * cp, r
+    f.__doc__ = f'{f0.__name__} evaluated at nu_r, plus the turning body-frame current.'
+    return f
+
+
+_deriv_seed_current = _with_current(_deriv_seed)
+_deriv_coupled_current = _with_current(_deriv_coupled)
+
+
+def _current_pair(current: Any) -> tuple:
+    from auv_dynamics_sim.fossen import _check_current
+    return _check_current(current)
+
+
+def _derivatives_other(x, tau, params, current) -> np.ndarray:
+    """:func:`derivatives` for the fossen profile or a given ``current``."""
+    if params.profile == 'fossen':
+        from auv_dynamics_sim import fossen
+        return fossen.derivatives(x, tau, params, current)
+    vx, vy = _current_pair(current)
+    if not (vx or vy):
+        return derivatives(x, tau, params)          # (0, 0): today's path, bit-identical
+    c = params._coef
+    u, v, r, _, _, psi = _as_floats(x, 6, 'x')
+    thrust, rudder = _saturate(tau, c)
+    f = _deriv_seed_current if c[22] else _deriv_coupled_current
+    return np.array(f(u, v, r, psi, thrust, rudder, c, vx, vy))
+
+
+def _rk4_other(x, tau, dt, params, substeps, current) -> np.ndarray:
+    """:func:`rk4_step` for the fossen profile or a given ``current``.
+
+    The stage arithmetic is :func:`rk4_step`'s, in its order, with the relative-velocity
+    right-hand side.
+    """
+    if params.profile == 'fossen':
+        from auv_dynamics_sim import fossen
+        return fossen.rk4_step(x, tau, dt, params, substeps, current)
+    vx, vy = _current_pair(current)
+    if not (vx or vy):
+        return rk4_step(x, tau, dt, params, substeps)   # (0, 0): today's path
+    if not dt > 0.0:
+        raise ValueError(f'rk4_step: dt: expected > 0 s, found {dt!r}')
+    if substeps < 1:
+        raise ValueError(f'rk4_step: substeps: expected an integer >= 1, found {substeps!r}')
+    c = params._coef
+    u, v, r, X, Y, psi = _as_floats(x, 6, 'x')
+    T, dr = _saturate(tau, c)
+    f = _deriv_seed_current if c[22] else _deriv_coupled_current
+    h = dt / substeps
+    for _ in range(substeps):
+        a1, a2, a3, a4, a5, a6 = f(u, v, r, psi, T, dr, c, vx, vy)
+        k1u, k1v, k1r, k1x, k1y, k1p = h * a1, h * a2, h * a3, h * a4, h * a5, h * a6
+        a1, a2, a3, a4, a5, a6 = f(u + k1u / 2, v + k1v / 2, r + k1r / 2, psi + k1p / 2,
+                                   T, dr, c, vx, vy)
+        k2u, k2v, k2r, k2x, k2y, k2p = h * a1, h * a2, h * a3, h * a4, h * a5, h * a6
+        a1, a2, a3, a4, a5, a6 = f(u + k2u / 2, v + k2v / 2, r + k2r / 2, psi + k2p / 2,
+                                   T, dr, c, vx, vy)
+        k3u, k3v, k3r, k3x, k3y, k3p = h * a1, h * a2, h * a3, h * a4, h * a5, h * a6
+        a1, a2, a3, a4, a5, a6 = f(u + k3u, v + k3v, r + k3r, psi + k3p, T, dr, c, vx, vy)
+        u = u + k1u / 6 + k2u / 3 + k3u / 3 + h * a1 / 6
+        v = v + k1v / 6 + k2v / 3 + k3v / 3 + h * a2 / 6
+        r = r + k1r / 6 + k2r / 3 + k3r / 3 + h * a3 / 6
+        X = X + k1x / 6 + k2x / 3 + k3x / 3 + h * a4 / 6
+        Y = Y + k1y / 6 + k2y / 3 + k3y / 3 + h * a5 / 6
+        psi = psi + k1p / 6 + k2p / 3 + k3p / 3 + h * a6 / 6
+    return np.array((u, v, r, X, Y, psi))
+
+
+def full_state(x6: Sequence[float], params) -> np.ndarray:
+    """The full state (``params.n_states``) of a vehicle given its first six entries.
+
+    Parameters
+    ----------
+    x6 : array_like, shape (6,)
+        ``[u, v, r, X, Y, psi]`` (e.g. a scenario's initial state).
+    params : RemusParams or FossenParams
+
+    Returns
+    -------
+    numpy.ndarray, shape (n_states,)
+        A float copy for the thesis profiles; for fossen the actuator states of a steady
+        straight run at ``u`` appended (:func:`auv_dynamics_sim.fossen.full_state`).
+    """
+    if params.n_states == 6:
+        xs = np.array(x6, dtype=float).reshape(-1)
+        if xs.shape != (6,):
+            raise ValueError(f'full_state: x: expected 6 numbers, found shape {xs.shape}')
+        return xs
+    from auv_dynamics_sim import fossen
+    return fossen.full_state(x6, params)
