@@ -16,6 +16,7 @@ CORE_MODULES = (
     'auv_dynamics_sim.util',
     'auv_dynamics_sim.model',
     'auv_dynamics_sim.fossen',
+    'auv_dynamics_sim.current',
     'auv_lq_controller.lq',
     'auv_lq_controller.table41',
     'formation_planner.geometry',

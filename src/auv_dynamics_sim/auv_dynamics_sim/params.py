@@ -16,10 +16,13 @@ the namespace ``/auvN``.
     mode             string  lockstep | realtime
     wait_for_consumers bool  true    start-up: readers matched by name (every graph node)
     substeps         int     1       RK4 sub-steps per step
-    params_file      string  ''      vehicle parameter YAML ('' = shipped remus100.yaml)
-    profile          string  seed | coupled
+    params_file      string  ''      vehicle parameter YAML ('' = shipped remus100.yaml, or
+                                     remus100_fossen.yaml for the fossen profile)
+    profile          string  seed | coupled | fossen
     fins             string  code | table
     initial_state    double[6]      [u m/s, v m/s, r rad/s, X m, Y m, psi rad] at t = 0
+                                     (fossen: actuator states of a steady run appended)
+    current_*        the ocean current (:data:`CURRENT_SPECS`, :func:`build_current`)
 
 ``/sim_clock`` (:data:`CLOCK_SPECS`)::
 
@@ -30,10 +33,12 @@ the namespace ``/auvN``.
 
 from __future__ import annotations
 
+import math
 from typing import Sequence
 
 import numpy as np
 
+from auv_dynamics_sim.current import MODELS as CURRENT_MODELS
 from auv_dynamics_sim.params_spec import ParamSpec, validate_flat
 
 MODES = ('lockstep', 'realtime')
@@ -53,19 +58,49 @@ TIME_SPECS = [
               'will do (a node run on its own, fed by the player)'),
 ]
 VEHICLE_SPECS = [
-    ParamSpec('params_file', '', "vehicle parameter YAML (RemusParams keys); '' = the "
-              'shipped config/remus100.yaml'),
-    ParamSpec('profile', 'seed', "dynamics profile: 'seed' (auvProc.m arithmetic) or "
-              "'coupled' (full mass matrix, eqs 5.18-5.20)", choices=('seed', 'coupled')),
+    ParamSpec('params_file', '', "vehicle parameter YAML (RemusParams keys; FossenParams keys "
+              "for the fossen profile); '' = the shipped config/remus100.yaml "
+              '(config/remus100_fossen.yaml)'),
+    ParamSpec('profile', 'seed', "dynamics profile: 'seed' (auvProc.m arithmetic), "
+              "'coupled' (full mass matrix, eqs 5.18-5.20) or 'fossen' (Fossen's REMUS 100, "
+              'horizontal plane, 8 states)', choices=('seed', 'coupled', 'fossen')),
     ParamSpec('fins', 'code', "fin coefficients: 'code' (rho c_Lalpha S_fin) or 'table' "
               '(Table 2.4)', choices=('code', 'table')),
+]
+
+# the ocean current the dynamics apply (auv_dynamics_sim.current; map frame, held per step)
+CURRENT_SPECS = [
+    ParamSpec('current_model', 'constant', "ocean current: 'constant' or 'random_walk' "
+              '(bounded Gauss-Markov speed and direction, MSS oceanCurrents)',
+              choices=CURRENT_MODELS),
+    ParamSpec('current_speed', 0.0, 'current speed (random walk: mean and initial value)',
+              'm/s', min=0.0, max=100.0),
+    ParamSpec('current_direction', 0.0, 'direction the water moves toward, counter-clockwise '
+              'from map x (random walk: mean and initial value)', 'rad',
+              min=-10.0 * math.pi, max=10.0 * math.pi),
+    ParamSpec('current_speed_sigma', 0.0, 'random walk: diffusion coefficient of the speed',
+              '(m/s)/sqrt(s)', min=0.0),
+    ParamSpec('current_direction_sigma', 0.0, 'random walk: diffusion coefficient of the '
+              'direction', 'rad/sqrt(s)', min=0.0),
+    ParamSpec('current_speed_tau', 100.0, 'random walk: correlation time of the speed '
+              '(0 = none: an undamped walk)', 's', min=0.0),
+    ParamSpec('current_direction_tau', 200.0, 'random walk: correlation time of the '
+              'direction (0 = none)', 's', min=0.0),
+    ParamSpec('current_speed_limits', [], 'random walk: [min, max] of the speed ([] = '
+              '[0, unlimited])', 'm/s', type='double_array', length=(0, 2)),
+    ParamSpec('current_direction_limits', [], 'random walk: [min, max] of the direction '
+              '([] = unbounded)', 'rad', type='double_array', length=(0, 2)),
+    ParamSpec('current_sample_interval', 1.0, 'random walk: sample interval (linear in '
+              'between)', 's', min=1e-6),
+    ParamSpec('current_seed', 0, 'random walk: seed of its counter-based generator', min=0),
 ]
 
 SPECS = [INDEX_SPEC, *TIME_SPECS,
          ParamSpec('substeps', 1, 'RK4 sub-steps per step (auvProc.m ii)', min=1, max=1000),
          *VEHICLE_SPECS,
          ParamSpec('initial_state', [0.0] * 6,
-                   'state at t = 0: [u m/s, v m/s, r rad/s, X m, Y m, psi rad]', length=6)]
+                   'state at t = 0: [u m/s, v m/s, r rad/s, X m, Y m, psi rad]', length=6),
+         *CURRENT_SPECS]
 
 CLOCK_SPECS = [
     ParamSpec('dt', 0.1, 'fixed step of /clock, t_k = k dt', 's', min=1e-6, max=10.0),
@@ -94,7 +129,8 @@ CLOCK_SPECS = [
 
 
 def vehicle_params(flat: dict):
-    """RemusParams from the ``params_file``, ``profile`` and ``fins`` keys of a flat dict."""
+    """RemusParams (FossenParams for the fossen profile) from the ``params_file``,
+    ``profile`` and ``fins`` keys of a flat dict."""
     from auv_dynamics_sim.model import load_params
     path = flat.get('params_file') or None
     try:
@@ -106,9 +142,12 @@ def vehicle_params(flat: dict):
 
 
 def build(flat: dict, source: str = 'dynamics_sim'):
-    """Flat dict -> ``(RemusParams, initial_state (6,), dt, substeps)``.
+    """Flat dict -> ``(params, initial_state (n_states,), dt, substeps)``.
 
-    ``flat`` is validated against :data:`SPECS` first (defaults filled in).
+    ``flat`` is validated against :data:`SPECS` first (defaults filled in).  The initial
+    state is ``initial_state`` extended to ``params.n_states`` by
+    :func:`auv_dynamics_sim.model.full_state` (fossen: rudder 0, the shaft at the rpm of a
+    steady run; the thesis profiles: unchanged, 6 states).
 
     Raises
     ------
@@ -120,9 +159,38 @@ def build(flat: dict, source: str = 'dynamics_sim'):
         params = vehicle_params(v)
     except ValueError as exc:
         raise ValueError(f'{source}: {exc}') from None
-    x0 = np.array(v['initial_state'], dtype=float)
+    from auv_dynamics_sim.model import full_state
+    x0 = full_state(np.array(v['initial_state'], dtype=float), params)
     x0.setflags(write=False)
     return params, x0, float(v['dt']), int(v['substeps'])
+
+
+def build_current(flat: dict, source: str = 'dynamics_sim'):
+    """Flat dict -> the :class:`~auv_dynamics_sim.current.CurrentConfig` the node applies.
+
+    Zero correlation times mean none (``math.inf``), empty limits none.  ``dt`` is the
+    node's step.
+
+    Raises
+    ------
+    ValueError
+        One line naming the parameter.
+    """
+    from auv_dynamics_sim.current import CurrentConfig, validate_current
+    v = validate_flat(SPECS, flat, source)
+    try:
+        return validate_current(CurrentConfig(
+            model=v['current_model'], speed=v['current_speed'],
+            direction=v['current_direction'], speed_sigma=v['current_speed_sigma'],
+            direction_sigma=v['current_direction_sigma'],
+            speed_tau=v['current_speed_tau'] or math.inf,
+            direction_tau=v['current_direction_tau'] or math.inf,
+            speed_limits=tuple(v['current_speed_limits']) or None,
+            direction_limits=tuple(v['current_direction_limits']) or None,
+            sample_interval=v['current_sample_interval'], seed=v['current_seed'],
+            dt=v['dt']))
+    except ValueError as exc:
+        raise ValueError(f'{source}: {exc}') from None
 
 
 def build_clock(flat: dict, source: str = 'sim_clock') -> dict:
