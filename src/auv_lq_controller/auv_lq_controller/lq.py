@@ -23,6 +23,14 @@ produced by ``(K[0,3] + range_gain) e``: ``e = 1.62 u_ref^2 / (K[0,3] + 5)``
 r_1)`` of section 4.8's weights; for the printed K the position gain acting along the
 track is ``K[0,3:5] . (cos h, sin h)`` for a track heading h).  Its range term is also
 unsigned: a vehicle ahead of its reference is pushed further ahead.
+
+On the ``'fossen'`` plant (:mod:`auv_dynamics_sim.fossen`, ``params.profile == 'fossen'``)
+the same functions use that plant's model: :func:`linearize` is its analytic Jacobian
+(ideal actuators, checked against finite differences), :func:`drag_feedforward` its drag
+curve, :func:`rated_thrust` the thrust that holds its rated 2.5 m/s; its rudder sign
+(positive rudder, positive yaw rate: the opposite of the thesis plant) is in ``B``, so an
+LQ gain designed on it has the right sign.  The printed gain of section 4.8 does not:
+on the fossen plant it is positive feedback in yaw (README, "A REMUS 100 in a current").
 """
 
 from __future__ import annotations
@@ -89,7 +97,13 @@ def linearize(x: Sequence[float], params: RemusParams) -> tuple[np.ndarray, np.n
     -------
     A : numpy.ndarray, shape (6, 6)
     B : numpy.ndarray, shape (6, 2)
+
+    For the fossen plant: :func:`auv_dynamics_sim.fossen.linearize` (``x`` 6 or 8 states;
+    the first six are linearised, thrust and rudder act ideally).
     """
+    if params.profile == 'fossen':
+        from auv_dynamics_sim.fossen import linearize as fossen_linearize
+        return fossen_linearize(x, params)
     xa = np.asarray(x, dtype=float)
     if xa.shape != (N_STATES,):
         raise ValueError(f'linearize: x: expected shape (6,), found {xa.shape}')
@@ -285,8 +299,12 @@ def rated_thrust(params: RemusParams) -> float:
 
     From eq (5.18) at ``v = r = 0``, ``u_dot = 0``: with at most this thrust the vehicle
     never exceeds ``U_max`` (13.44 N for 2.88 m/s; the thesis's clamp of 19.845 N holds
-    3.50 m/s).
+    3.50 m/s).  Fossen plant: :func:`auv_dynamics_sim.fossen.rated_thrust` (38.18 N, the
+    drag at its rated 2.5 m/s through the water).
     """
+    if params.profile == 'fossen':
+        from auv_dynamics_sim.fossen import rated_thrust as fossen_rated
+        return fossen_rated(params)
     return min(-params.X_uu * params.U_max * params.U_max, params.thrust_max)
 
 
@@ -346,8 +364,12 @@ def along_track_error(x: Sequence[float], x_ref: Sequence[float]) -> float:
 def drag_feedforward(u_ref: float, params: RemusParams) -> float:
     """Thrust that balances the axial drag at speed ``u_ref``: ``-X_uu u_ref |u_ref|``, N.
 
-    From eq (5.18) at ``v = r = 0``, ``u_dot = 0``.
+    From eq (5.18) at ``v = r = 0``, ``u_dot = 0``.  Fossen plant: its drag curve,
+    :func:`auv_dynamics_sim.fossen.drag_thrust` (13.77 N at 1.5 m/s).
     """
+    if params.profile == 'fossen':
+        from auv_dynamics_sim.fossen import drag_thrust
+        return drag_thrust(u_ref, params)
     return -params.X_uu * u_ref * abs(u_ref)
 
 
@@ -394,7 +416,7 @@ def _improved_unclamped(x: Sequence[float], x_ref: Sequence[float], K: np.ndarra
 # ------------------------------------------------------------------------------------------
 # configuration and tracker
 
-SCHED_ON = ('reference', 'state')
+SCHED_ON = ('reference', 'state', 'mixed')
 
 
 @dataclass(frozen=True, eq=False)
@@ -419,11 +441,16 @@ class ControllerConfig:
         straight-line point ``[max(u_op, lin_speed_min), 0, 0, X, Y, psi_op]`` and again
         whenever ``|wrap(psi_op - psi_lin)| > sched_heading_deg`` or
         ``|u_op - u_lin| > sched_speed``.
-    sched_on : {'reference', 'state'}
+    sched_on : {'reference', 'state', 'mixed'}
         Operating point ``(u_op, psi_op)`` of the scheduled policy: ``'reference'`` uses
         the reference ``(u_ref, psi_ref)`` (linearisation about the commanded straight
         line, the default: it re-linearises rarely and survives larger transients);
-        ``'state'`` uses the vehicle's current ``(u, psi)``.
+        ``'state'`` uses the vehicle's current ``(u, psi)``; ``'mixed'`` the vehicle's
+        speed and the reference's heading ``(u, psi_ref)``: the rudder authority
+        (``~ u^2``) of the speed the vehicle actually runs at -- a vehicle sprinting at
+        2.5 m/s to its slot with a gain designed at the reference's 1.5 m/s limit-cycles
+        its rudder on the fossen plant -- and the position gains along the commanded
+        line (oriented along a crabbing hull they turn along-track errors into rudder).
     sched_heading_deg : float
         deg, heading change that triggers a new gain (scheduled policy).
     sched_speed : float
@@ -447,6 +474,14 @@ class ControllerConfig:
     integral_limit : float
         N, anti-windup clamp on the integral thrust ``|ki * integral| <= integral_limit``;
         the integral also stops while the thrust saturates in the direction of the error.
+    position_error_max : float
+        m, bound on the length of the position error ``(X - X_ref, Y - Y_ref)`` the law
+        sees (the reference point is moved toward the vehicle; ``math.inf``: none, the
+        thesis).  The LQ gain is a small-error design: on the fossen plant its rudder
+        position gain (0.83 rad/m) saturates the rudder for errors above 0.3 m, and a
+        wing tens of metres from its slot, with that error not along its reference
+        heading, circled at full rudder in scenario 3 in a current; bounded, large errors
+        are left to the planner's line-of-sight heading, which is designed for them.
     K_printed : numpy.ndarray, shape (2, 6)
         The gain of the ``'printed'`` policy (default :data:`PRINTED_K`, section 4.8).
         Stored read-only.
@@ -467,6 +502,7 @@ class ControllerConfig:
     along_gain: float = 5.0
     ki: float = 0.5
     integral_limit: float = 5.0
+    position_error_max: float = math.inf
     K_printed: Any = PRINTED_K
 
     def __post_init__(self) -> None:
@@ -537,6 +573,11 @@ def validate_controller(cfg: ControllerConfig) -> None:
             raise ValueError(f'ControllerConfig.{name}: expected > 0, found {val!r}')
         if sign == '>=0' and val < 0.0:
             raise ValueError(f'ControllerConfig.{name}: expected >= 0, found {val!r}')
+    val = cfg.position_error_max
+    if isinstance(val, (bool, np.bool_)) or not isinstance(val, numbers.Real) \
+            or not val > 0.0:
+        raise ValueError(f'ControllerConfig.position_error_max: expected a positive number '
+                         f'(m) or inf, found {val!r}')
 
 
 class LQTracker:
@@ -620,6 +661,8 @@ class LQTracker:
     def _operating_point(self, x: np.ndarray, x_ref: np.ndarray) -> tuple[float, float]:
         if self.cfg.sched_on == 'reference':
             return float(x_ref[0]), float(x_ref[5])
+        if self.cfg.sched_on == 'mixed':
+            return float(x[0]), float(x_ref[5])
         return float(x[0]), float(x[5])
 
     def _straight_point(self, x: np.ndarray, x_ref: np.ndarray) -> np.ndarray:
@@ -701,6 +744,13 @@ class LQTracker:
         if self._needs_gain(xa, ra):
             self._relinearize(xa, ra)
         cfg = self.cfg
+        if cfg.position_error_max < math.inf:
+            ex, ey = float(ra[3] - xa[3]), float(ra[4] - xa[4])
+            dist = math.hypot(ex, ey)
+            if dist > cfg.position_error_max:
+                f = cfg.position_error_max / dist
+                ra[3] = xa[3] + f * ex
+                ra[4] = xa[4] + f * ey
         if cfg.law == 'seed':
             tau = control(xa, ra, self.K, self.params, cfg.range_gain, cfg.uss)
         else:

@@ -13,6 +13,8 @@ weights).  ``mask`` is ``'auto'`` (the core's None: masked iff the gain policy i
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from auv_dynamics_sim.params import INDEX_SPEC, TIME_SPECS, VEHICLE_SPECS, vehicle_params
@@ -35,7 +37,8 @@ SPECS = [
               'gain of the printed policy, 12 entries row-major (section 4.8)', length=(12,),
               min=-1e12, max=1e12),
     ParamSpec('sched_on', 'reference', "operating point of the scheduled policy: "
-              "'reference' or 'state'", choices=('reference', 'state')),
+              "'reference' (u_ref, psi_ref), 'state' (u, psi) or 'mixed' (u, psi_ref)",
+              choices=('reference', 'state', 'mixed')),
     ParamSpec('sched_heading_deg', 10.0, 'heading change that triggers a new gain', 'deg',
               min=0.0),
     ParamSpec('sched_speed', 0.25, 'speed change that triggers a new gain', 'm/s', min=0.0),
@@ -50,6 +53,8 @@ SPECS = [
               min=0.0),
     ParamSpec('integral_limit', 5.0, 'anti-windup clamp on the integral thrust', 'N',
               min=0.0),
+    ParamSpec('position_error_max', 0.0, 'bound on the position error the law sees (0 = '
+              'none)', 'm', min=0.0),
 ]
 
 
@@ -81,6 +86,8 @@ def build(flat: dict, source: str = 'lq_controller'):
             lin_speed_min=v['lin_speed_min'], range_gain=v['range_gain'], uss=v['uss'],
             mask=mask, along_gain=v['along_gain'], ki=v['ki'],
             integral_limit=v['integral_limit'],
+            position_error_max=(v['position_error_max'] if v['position_error_max'] > 0.0
+                                else math.inf),
             K_printed=np.asarray(v['K_printed'], dtype=float).reshape(2, 6))
     except ValueError as exc:
         raise ValueError(f'{source}: {exc}') from None
