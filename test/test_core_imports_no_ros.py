@@ -20,6 +20,7 @@ CORE_MODULES = (
     'auv_lq_controller.lq',
     'auv_lq_controller.table41',
     'formation_planner.geometry',
+    'formation_planner.guidance',
     'formation_planner.estimator',
     'formation_planner.formation',
     'formation_planner.modes',

@@ -13,7 +13,8 @@ Lost and late vehicles: ``stale_timeout`` (t1) and ``peer_timeout`` (t2, lost), 
 ``slot_policy``.  The acoustic channel of this vehicle's receiver (``acomms_*`` and
 ``seed``, :func:`build_channel` -> :class:`~formation_planner.acomms.ChannelConfig`):
 ``acomms_enabled`` false = perfect links; ``acomms_max_range`` 0 = unlimited;
-``acomms_max_bytes`` 0 = unlimited.
+``acomms_max_bytes`` 0 = unlimited.  Guidance in a current: ``guidance`` (``lookahead`` |
+``ilos``), ``ilos_kappa``, ``ilos_max_correction`` (:mod:`formation_planner.guidance`).
 """
 
 from __future__ import annotations
@@ -48,6 +49,14 @@ SPECS = [
               'limit)', 'm/s', min=0.0),
     ParamSpec('lookahead', 0.0, 'look-ahead distance of the heading law (eq 6.12 reading; '
               '0 = off)', 'm', min=0.0),
+    ParamSpec('guidance', 'lookahead', "heading law in a current: 'lookahead' (LOS to the aim "
+              "point) or 'ilos' (integral LOS, formation_planner.guidance)",
+              choices=('lookahead', 'ilos')),
+    ParamSpec('ilos_kappa', 0.4, 'ILOS integral gain kappa', 'm/s', min=1e-9),
+    ParamSpec('ilos_max_correction', math.radians(30.0), 'bound of the ILOS heading '
+              'correction atan(kappa y_int / Delta)', 'rad', min=1e-9, max=1.57),
+    ParamSpec('ilos_band', 2.0, 'the ILOS integral runs only while the cross-track error is '
+              'within this (0 = always)', 'm', min=0.0),
     ParamSpec('peer_timeout', 0.0, 'a peer silent for longer is lost (0 = never)', 's',
               min=0.0),
     ParamSpec('startup_grace', 0.0, 'roster vehicles never heard from are presumed alive '
@@ -99,6 +108,7 @@ def build(flat: dict, source: str = 'formation_planner'):
     """
     from formation_planner.estimator import EstimatorConfig
     from formation_planner.formation import Formation
+    from formation_planner.guidance import GuidanceConfig
     from formation_planner.planner import PlannerConfig, validate_planner
     v = validate_flat(SPECS, flat, source)
     try:
@@ -122,7 +132,10 @@ def build(flat: dict, source: str = 'formation_planner'):
             startup_grace=v['startup_grace'],
             stale_timeout=v['stale_timeout'] if v['stale_timeout'] > 0.0 else math.inf,
             slot_policy=v['slot_policy'],
-            u_max=v['u_max'] if v['u_max'] > 0.0 else math.inf)
+            u_max=v['u_max'] if v['u_max'] > 0.0 else math.inf,
+            guidance=GuidanceConfig(law=v['guidance'], kappa=v['ilos_kappa'],
+                                    max_correction=v['ilos_max_correction'],
+                                    band=v['ilos_band'] if v['ilos_band'] > 0.0 else math.inf))
         validate_planner(cfg)
     except ValueError as exc:
         raise ValueError(f'{source}: {exc}') from None

@@ -78,6 +78,7 @@ from formation_planner.estimator import (
     validate_estimator)
 from formation_planner.formation import (
     SLOT_POLICIES, Formation, line_abreast, reform_slots, search_triangle)
+from formation_planner.guidance import ILOS, GuidanceConfig, validate_guidance
 from formation_planner.geometry import (
     lookahead_heading,
     lead_reference, search_path_point, slot_reference, target_from_contact,
@@ -193,6 +194,10 @@ class PlannerConfig:
         :func:`~formation_planner.formation.assign_slots`) or ``'nearest'``
         (:func:`~formation_planner.formation.reform_slots`).  Identical while every
         vehicle is alive.
+    guidance : GuidanceConfig
+        Heading law in a current (:mod:`formation_planner.guidance`): ``'lookahead'``
+        (default, the headings above) or ``'ilos'`` (integral LOS: the aim points of the
+        lead and of the look-ahead law shifted across their paths by the integral).
     """
 
     n_vehicles: int = 3
@@ -213,6 +218,7 @@ class PlannerConfig:
     stale_timeout: float = math.inf
     slot_policy: str = 'index'
     u_max: float = math.inf
+    guidance: GuidanceConfig = field(default_factory=GuidanceConfig)
 
     def __post_init__(self):
         n = self.n_vehicles
@@ -266,6 +272,7 @@ def validate_planner(cfg: PlannerConfig) -> PlannerConfig:
             raise ValueError(f'planner.{name}: expected a Formation, found {f!r}')
         f.require(int(n))
     validate_estimator(cfg.estimator)
+    validate_guidance(cfg.guidance)
     return cfg
 
 
@@ -354,6 +361,7 @@ class FormationPlanner:
         self._kalman = cfg.estimator.method == 'kalman'
         self._status: dict[int, str] = {}       # peer -> 'fresh' | 'stale' | 'lost'
         self._slot_cache: dict = {}
+        self._guide = ILOS(cfg.guidance)
 
     @property
     def mode(self) -> str:
@@ -561,7 +569,9 @@ class FormationPlanner:
                 u_ref = cfg.default_target_speed
             u_ref = min(u_ref, cfg.u_max)
             if anchor is None:
-                xr, yr, pr = lead_reference(target_t.x, target_t.y, X, Y, cfg.L)
+                xa, ya = self._guide.aim(t, (True, lead, slot), X, Y, target_t.x, target_t.y,
+                                         target_t.heading, cfg.L)     # ILOS: the target's track
+                xr, yr, pr = lead_reference(xa, ya, X, Y, cfg.L)
             else:
                 along, cross = offset
                 xr, yr, pr = wing_reference(anchor[0], anchor[1], target_t.x, target_t.y,
@@ -584,7 +594,9 @@ class FormationPlanner:
                 xr, yr = slot_reference(anchor[0], anchor[1], pr, along, cross)
             heading = pr
         if cfg.lookahead > 0.0:
-            pr = lookahead_heading(X, Y, xr, yr, heading, cfg.lookahead, default=pr)
+            xa, ya = (xr, yr) if use_track and anchor is None else self._guide.aim(
+                t, (use_track, lead, slot), X, Y, xr, yr, heading, cfg.lookahead)   # ILOS
+            pr = lookahead_heading(X, Y, xa, ya, heading, cfg.lookahead, default=pr)
         x_ref = np.array([u_ref, 0.0, 0.0, xr, yr, wrap_scalar(pr)])
 
         # 6. broadcast
