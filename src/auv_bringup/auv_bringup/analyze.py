@@ -357,14 +357,16 @@ def load_run_folder(folder: Path) -> tuple[Histories, dict]:
                 slots = d['track_slots'] if 'track_slots' in d.files else None
             except ValueError:          # saved as None (object array)
                 slots = None
+            opt = {k: d[k] for k in ('current', 'thrust_max', 'rudder_max') if k in d.files}
     except AnalyzeError:
         raise
     except Exception as exc:            # zipfile / numpy / OS errors of a damaged file
         raise AnalyzeError(f'{npz}: unreadable; expected a numpy .npz archive, found '
                            f'{type(exc).__name__}: {_one_line(exc)}') from None
+    limits = {k: float(opt[k]) for k in ('thrust_max', 'rudder_max') if k in opt}
     h = Histories(t=a['t'], x=a['x'], tau=a['tau'], x_ref=a['x_ref'], target=a['target'],
                   mode=a['mode'], lead=a['lead'], L=float(a['L']), W=float(a['W']),
-                  track_slots=slots)
+                  track_slots=slots, current=opt.get('current'), **limits)
     info: dict = {'kind': 'runner', 'scenario': None}
     mfile = folder / 'metrics.json'
     if mfile.is_file():

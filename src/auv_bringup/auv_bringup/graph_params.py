@@ -36,8 +36,8 @@ NODES_PER_VEHICLE = (('auv_dynamics_sim', 'dynamics_sim'),
 class RunConfig:
     """Everything a run needs, built from one scenario through the nodes' builders."""
 
-    vehicle_params: object            # RemusParams
-    initial_states: np.ndarray        # (N, 6)
+    vehicle_params: object            # RemusParams or FossenParams
+    initial_states: np.ndarray        # (N, n_states): fossen appends its actuator states
     substeps: int
     controllers: tuple                # ControllerConfig per vehicle
     planners: tuple                   # PlannerConfig per vehicle
@@ -50,6 +50,7 @@ class RunConfig:
     search_slots: np.ndarray          # (N, 2)
     channels: tuple = ()              # ChannelConfig per receiving vehicle
     failures: tuple = ()              # validated scenario failures (dicts)
+    current: object = None            # CurrentConfig of the dynamics (the same for all)
 
 
 def _formation(spec: dict, n: int, W: float, name: str) -> Formation:
@@ -110,6 +111,26 @@ def _flat_slots(form: Formation) -> list:
     return [float(v) for slot in form.slots for v in slot]
 
 
+def current_flat(sc: Scenario) -> dict:
+    """The scenario's ``current`` section as the ``current_*`` parameters of the dynamics
+    nodes (SI, rad; an infinite correlation time as 0, no limits as [])."""
+    c = sc.data['current']
+    sl, dl = c['speed_limits'], c['direction_limits_deg']
+    return {
+        'current_model': c['model'], 'current_speed': float(c['speed']),
+        'current_direction': math.radians(c['direction_deg']),
+        'current_speed_sigma': float(c['speed_sigma']),
+        'current_direction_sigma': math.radians(c['direction_sigma_deg']),
+        'current_speed_tau': float(c['speed_tau_s']) if math.isfinite(c['speed_tau_s'])
+        else 0.0,
+        'current_direction_tau': float(c['direction_tau_s'])
+        if math.isfinite(c['direction_tau_s']) else 0.0,
+        'current_speed_limits': [] if sl is None else [float(v) for v in sl],
+        'current_direction_limits': [] if dl is None else [math.radians(v) for v in dl],
+        'current_sample_interval': float(c['sample_interval_s']),
+        'current_seed': sc.seed if c['seed'] is None else int(c['seed'])}
+
+
 def node_flat_params(sc: Scenario, mode: str = 'lockstep', rtf: float = 1.0) -> dict:
     """``{node fqn: flat parameter dict}`` for every node of the scenario's graph."""
     d = sc.data
@@ -132,11 +153,12 @@ def node_flat_params(sc: Scenario, mode: str = 'lockstep', rtf: float = 1.0) -> 
                'fins': d['vehicle']['fins']}
     common = {'dt': sc.dt, 'mode': mode}
     u_max = rated_speed(sc)
+    water = current_flat(sc)
     out: dict = {}
     for i in range(n):
         ns = f'/auv{i}'
         out[f'{ns}/dynamics_sim'] = {'index': i, **common, 'substeps': d['time']['substeps'],
-                                     **vehicle, 'initial_state': x0[i].tolist()}
+                                     **vehicle, 'initial_state': x0[i].tolist(), **water}
         out[f'{ns}/lq_controller'] = {
             'index': i, **common, **vehicle, 'Q': list(c['Q_diag']), 'R': list(c['R_diag']),
             'law': c['law'], 'gain_policy': c['gain_policy'], 'sched_on': c['sched_on'],
@@ -144,6 +166,8 @@ def node_flat_params(sc: Scenario, mode: str = 'lockstep', rtf: float = 1.0) -> 
             'range_gain': c['range_gain'], 'uss': c['uss'], 'mask': c['mask'],
             'along_gain': c['along_gain'], 'ki': c['ki'],
             'integral_limit': c['integral_limit'],
+            'position_error_max': c['position_error_max']
+            if math.isfinite(c['position_error_max']) else 0.0,
             'K_printed': [float(v) for row in c['K_printed'] for v in row]}
         out[f'{ns}/formation_planner'] = {
             'index': i, **common, 'n_vehicles': n, 'L': f['L'], 'track_spacing': f['W'],
@@ -151,7 +175,9 @@ def node_flat_params(sc: Scenario, mode: str = 'lockstep', rtf: float = 1.0) -> 
             'search_heading': math.radians(f['search_heading_deg']),
             'search_speed': f['search_speed'], 'search_origin': list(f['lead_start']),
             'default_target_speed': f['search_speed'], 'lookahead': f['lookahead'],
-            'u_max': u_max,
+            'u_max': u_max, 'guidance': f['guidance'], 'ilos_kappa': f['ilos_kappa'],
+            'ilos_max_correction': math.radians(f['ilos_max_correction_deg']),
+            'ilos_band': f['ilos_band'] if math.isfinite(f['ilos_band']) else 0.0,
             'estimator_method': e['method'], 'estimator_q': e['q'],
             'range_noise_std': s['range_noise_std'],
             'bearing_noise_std': math.radians(s['bearing_noise_std_deg']), **links}
@@ -191,6 +217,7 @@ def build_configs(sc: Scenario) -> RunConfig:
     chans = tuple(plan_params.build_channel(flat[f'/auv{i}/formation_planner'],
                                             f'/auv{i}/formation_planner') for i in range(n))
     target, sonar, seed, _ = tgt_params.build(flat['/target_sim'], '/target_sim')
+    current = dyn_params.build_current(flat['/auv0/dynamics_sim'], '/auv0/dynamics_sim')
     search, track = formations(sc)
     f = sc.data['formation']
     return RunConfig(
@@ -198,7 +225,7 @@ def build_configs(sc: Scenario) -> RunConfig:
         planners=plans, target=target, sonar=sonar, seed=seed, L=float(f['L']),
         W=float(f['W']), track_slots=np.array(track.slots[:n], float),
         search_slots=np.array(search.slots[:n], float), channels=chans,
-        failures=tuple(dict(x) for x in sc.data['failures']))
+        failures=tuple(dict(x) for x in sc.data['failures']), current=current)
 
 
 def lockstep_topics(n: int) -> list[str]:

@@ -36,6 +36,8 @@ class Histories:
     slot_offset : (n, N, 2) or None, (along, cross) slot offset (m) each vehicle steers to
         at t_k (the runner records it; in track mode the track slot, possibly re-assigned
         after a loss).  None: ``track_slots`` by index, valid while every vehicle is up.
+    current : (n, 2) or None, ocean current (Vx, Vy) m/s in the map frame applied over
+        step k (zeros: still water; None: not recorded).
     """
 
     t: np.ndarray
@@ -53,6 +55,7 @@ class Histories:
     extra: dict = field(default_factory=dict)
     alive: np.ndarray | None = None
     slot_offset: np.ndarray | None = None
+    current: np.ndarray | None = None
 
     @property
     def n_vehicles(self) -> int:
@@ -302,7 +305,28 @@ def compute_metrics(h: Histories, links: dict | None = None) -> dict:
     }
     if links is not None:
         out['links'] = link_metrics(links)
+    water = current_metrics(h)
+    if water is not None:
+        out['current'] = water
     return out
+
+
+def current_metrics(h: Histories) -> dict | None:
+    """The water of a run: mean, min and max speed (m/s) and the direction (deg, the water
+    moves toward, counter-clockwise from map x) of the mean of ``h.current``; None for
+    still water or when no current was recorded (then ``compute_metrics`` has no such
+    key)."""
+    if h.current is None:
+        return None
+    c = np.asarray(h.current, float)
+    speed = np.hypot(c[:, 0], c[:, 1])
+    if not np.any(speed > 0.0):
+        return None
+    mean = c.mean(axis=0)
+    return {'mean_mps': [float(mean[0]), float(mean[1])],
+            'speed_mean_mps': float(speed.mean()), 'speed_min_mps': float(speed.min()),
+            'speed_max_mps': float(speed.max()),
+            'direction_mean_deg': float(np.degrees(np.arctan2(mean[1], mean[0])))}
 
 
 def alive_spacing_error(h: Histories, alive: np.ndarray) -> np.ndarray:
@@ -405,6 +429,11 @@ def summary_lines(m: dict) -> list[str]:
     for k, s in m['spacing'].items():
         lines.append(f'spacing {k}: {s["steady_m"]:.3f} m (W = {m["W_m"]:g} m, '
                      f'error {s["steady_error_m"]:+.3f} m)')
+    w = m.get('current')
+    if w is not None:
+        lines.append(f'ocean current {w["speed_mean_mps"]:.3f} m/s toward '
+                     f'{w["direction_mean_deg"]:.1f} deg (min {w["speed_min_mps"]:.3f}, max '
+                     f'{w["speed_max_mps"]:.3f} m/s)')
     tf = m.get('target_frame')
     if tf is not None:
         ld = tf['lead']

@@ -20,9 +20,20 @@ runner records who is alive, the lead as seen by the lowest-index alive vehicle 
 used by the metrics) and by every vehicle, the slot offset each vehicle steers to, each
 planner's target estimate and its 1-sigma uncertainty, and at the end the link counters.
 
+The water: the scenario's ``current`` (:class:`auv_dynamics_sim.current.CurrentField`)
+gives the same ``(Vx, Vy)`` to every vehicle's dynamics at step k, held over the step
+(also to a drifting, failed vehicle); it is recorded as ``Histories.current`` (n, 2).  The
+target is not in the water model: its track is over ground (the thesis's target motion is
+a track over ground, and a surface or underwater target navigating by GPS or DVL bottom
+lock holds it in a current too).  The plant: a profile with actuator states (fossen,
+``params.n_states = 8``) is integrated with its full state; the planners, controllers and
+histories see its first six entries ``[u, v, r, X, Y, psi]``, as the node graph's odometry
+carries them.
+
 Usage::
 
     run_scenario [scenario1|path.yaml] [--vehicles N] [--duration S] [--out DIR]
+                 [--plant seed|coupled|fossen] [--current SPEED,DIRECTION_DEG]
 
 writes ``DIR/histories.npz`` (time histories), ``DIR/histories.csv`` and
 ``DIR/metrics.json``, and prints the metrics summary.
@@ -40,7 +51,7 @@ from pathlib import Path
 import numpy as np
 
 from auv_bringup.metrics import Histories, compute_metrics, summary_lines
-from auv_bringup.scenario import ScenarioError, Scenario, load_scenario
+from auv_bringup.scenario import ScenarioError, Scenario, cli_overrides, load_scenario
 
 
 @dataclass
@@ -49,7 +60,7 @@ class RunResult:
 
     scenario: Scenario
     histories: Histories
-    x_final: np.ndarray          # (N, 6) state at t_n
+    x_final: np.ndarray          # (N, n_states) state at t_n (fossen: 8 states)
     n_relin: np.ndarray          # (N,) number of gain computations per vehicle
     gains: list                  # per vehicle: list of (t, K (2x6), x_lin (6,))
     events: list                 # (t, index, text)
@@ -83,6 +94,7 @@ def run(sc: Scenario, progress: bool = False, wire: bool = True) -> RunResult:
         the unrounded floats.
     """
     from auv_bringup.graph_params import build_configs
+    from auv_dynamics_sim.current import CurrentField
     from auv_dynamics_sim.model import rk4_step
     from auv_lq_controller.lq import LQTracker
     from formation_planner.acomms import AcousticChannel
@@ -96,6 +108,9 @@ def run(sc: Scenario, progress: bool = False, wire: bool = True) -> RunResult:
     dt = sc.dt
     params = cfg.vehicle_params
     x = [np.array(x0, dtype=float) for x0 in cfg.initial_states]
+    wide = params.n_states > 6                  # actuator states after the six
+    water = CurrentField(cfg.current)
+    still = water.cfg.still
     target = TargetModel(cfg.target)
     sonar = SonarModel(cfg.sonar, cfg.seed)
     planners = [FormationPlanner(cfg.planners[i], i) for i in range(n_veh)]
@@ -115,6 +130,7 @@ def run(sc: Scenario, progress: bool = False, wire: bool = True) -> RunResult:
     SLOT = np.zeros((n, n_veh, 2))
     TEST = np.full((n, n_veh, 2), np.nan)
     TSTD = np.full((n, n_veh), np.nan)
+    CUR = np.zeros((n, 2))
     zero_tau = np.zeros(2)
     gains = [[] for _ in range(n_veh)]
     events = []
@@ -130,9 +146,12 @@ def run(sc: Scenario, progress: bool = False, wire: bool = True) -> RunResult:
         xt, yt, psit, vt = target.state
         T[k] = t
         TGT[k] = (xt, yt, psit, vt)
+        cur = None if still else water.current_at(k)
+        if cur is not None:
+            CUR[k] = cur
         sent = {}
         for i in range(n_veh):
-            xi = x[i]
+            xi = x[i][:6] if wide else x[i]
             up = _failure_of(failures, i, t) is None
             ALIVE[k, i] = up
             if not up:
@@ -175,9 +194,9 @@ def run(sc: Scenario, progress: bool = False, wire: bool = True) -> RunResult:
         LEAD[k] = LEADS[k, up[0]] if len(up) else (LEAD[k - 1] if k else 0)
         for i in range(n_veh):
             if ALIVE[k, i]:
-                x[i] = rk4_step(x[i], TAU[k, i], dt, params, cfg.substeps)
+                x[i] = rk4_step(x[i], TAU[k, i], dt, params, cfg.substeps, current=cur)
             elif _failure_of(failures, i, t)['motion'] == 'drift':
-                x[i] = rk4_step(x[i], zero_tau, dt, params, cfg.substeps)
+                x[i] = rk4_step(x[i], zero_tau, dt, params, cfg.substeps, current=cur)
         target.step(dt)
         # what the others receive at step k+1: each packet as it leaves the wire, once
         heard = {j: W.peer(m) for j, m in sent.items()} if W else sent
@@ -194,7 +213,7 @@ def run(sc: Scenario, progress: bool = False, wire: bool = True) -> RunResult:
     h = Histories(t=T, x=X, tau=TAU, x_ref=XREF, target=TGT, mode=MODE, lead=LEAD,
                   L=cfg.L, W=cfg.W, thrust_max=params.thrust_max,
                   rudder_max=params.rudder_max, track_slots=cfg.track_slots,
-                  alive=ALIVE)
+                  alive=ALIVE, current=CUR)
     return RunResult(scenario=sc, histories=h, x_final=np.array(x),
                      n_relin=np.array([tr.n_relin for tr in trackers]), gains=gains,
                      events=events, wall_time_s=wall, leads=LEADS, target_est=TEST,
@@ -217,12 +236,13 @@ def save(result: RunResult, out: Path) -> dict:
     extra = {}
     for name, arr in (('alive', h.alive), ('slot_offset', result.slot_offset),
                       ('leads', result.leads), ('target_est', result.target_est),
-                      ('target_std', result.target_std)):
+                      ('target_std', result.target_std), ('current', h.current)):
         if arr is not None:
             extra[name] = arr
     np.savez_compressed(out / 'histories.npz', t=h.t, x=h.x, tau=h.tau, x_ref=h.x_ref,
                         target=h.target, mode=h.mode, lead=h.lead, x_final=result.x_final,
-                        L=h.L, W=h.W, track_slots=h.track_slots, **extra)
+                        L=h.L, W=h.W, track_slots=h.track_slots, thrust_max=h.thrust_max,
+                        rudder_max=h.rudder_max, **extra)
     n_veh = h.n_vehicles
     cols = ['t', 'target_X', 'target_Y', 'target_psi', 'target_speed']
     for i in range(n_veh):
@@ -258,11 +278,19 @@ def main(argv=None) -> int:
     ap.add_argument('--duration', type=float, default=None, help='sim duration (s)')
     ap.add_argument('--out', default=None,
                     help='output folder (default: runs/<scenario>-runner-<time>)')
+    ap.add_argument('--plant', default=None, metavar='seed|coupled|fossen',
+                    help="vehicle dynamics (vehicle.profile); a plant other than the "
+                         "scenario's brings its own controller and guidance defaults")
+    ap.add_argument('--current', default=None, metavar='SPEED,DIRECTION_DEG',
+                    help='constant ocean current: speed m/s, direction deg the water moves '
+                         'toward (map frame, counter-clockwise from x)')
     args = ap.parse_args(argv)
     try:
         if args.vehicles is not None and args.vehicles < 1:
             raise ScenarioError(f'--vehicles: expected an integer >= 1, found {args.vehicles}')
-        sc = load_scenario(args.scenario, n_vehicles=args.vehicles, duration=args.duration)
+        over = cli_overrides(plant=args.plant, current=args.current)
+        sc = load_scenario(args.scenario, n_vehicles=args.vehicles, duration=args.duration,
+                           overrides=over)
         out = Path(args.out) if args.out else Path('runs') / (
             f'{sc.name}-runner-{time.strftime("%Y%m%d-%H%M%S")}')
         print(f'[run_scenario] {sc.name}: {sc.n_vehicles} vehicles, {sc.n_steps} steps of '

@@ -8,6 +8,27 @@ in one line (``ScenarioError``, a ``ValueError``).
 The same :class:`Scenario` feeds the monolithic runner (``auv_bringup.runner``) and, via
 :func:`node_params`, the ROS 2 parameter file of the node graph, so both run on the same
 numbers.  This module is pure (no ROS imports).
+
+The plant and its defaults
+--------------------------
+``vehicle.profile`` is the plant: ``seed`` (default), ``coupled`` or ``fossen``.  A file's
+top-level sections describe the run on *its own* plant.  :data:`PLANT_DEFAULTS` holds what
+a plant needs that the thesis settings do not give it (for ``fossen``: its parameter
+file, an LQ design on its own linearisation, integral LOS guidance).  When the scenario is
+loaded the layers are merged, later ones winning:
+
+1. for the file's own plant: :data:`PLANT_DEFAULTS` of that plant, then the file's keys
+   (the file wins: what it says for its own plant is explicit);
+   for another plant (``--plant``, ``overrides={'vehicle': {'profile': ...}}``): the
+   file's keys, then :data:`PLANT_DEFAULTS` of the new plant (the file's controller and
+   guidance were written for the other plant);
+2. the file's own ``plants.<plant>`` section, if any: what the file says explicitly for
+   that plant (e.g. ``plants: {fossen: {controller: {ki: 1.0}}}``);
+3. ``overrides`` (tests; :func:`cli_overrides` of the ``--plant`` / ``--current`` options).
+
+So ``--plant fossen`` alone runs the fossen plant with its own controller and guidance,
+and a scenario can still say otherwise for it.  The seed and coupled plants have no
+defaults: their runs are exactly as before.
 """
 
 from __future__ import annotations
@@ -103,6 +124,18 @@ def _waypoints(v):
     return isinstance(v, list) and len(v) >= 1 and all(_vec(2)(p) for p in v)
 
 
+def _limits(v):
+    return v is None or (_vec(2)(v) and v[0] <= v[1])
+
+
+def _pos_or_inf_s(v):
+    return _pos_or_inf(v)
+
+
+def _seed_or_null(v):
+    return v is None or _int_nonneg(v)
+
+
 _pos.expected = 'a positive number'
 _nonneg.expected = 'a number >= 0'
 _num.expected = 'a finite number'
@@ -115,6 +148,35 @@ _bool.expected = 'true or false'
 _pos_or_inf.expected = 'a positive number (m) or .inf (unlimited)'
 _grace.expected = 'a number >= 0 (s), or null (= peers.lost_timeout)'
 _failures.expected = 'a list of mappings {vehicle, t, rejoin, motion}'
+_limits.expected = 'null or a list [min, max] of two finite numbers, min <= max'
+_pos_or_inf_s.expected = 'a positive time (s) or .inf (no mean reversion)'
+_seed_or_null.expected = 'an integer >= 0, or null (the scenario seed)'
+
+PLANTS = ('seed', 'coupled', 'fossen')
+
+# What a plant needs that the thesis settings do not give it (module docstring, "The
+# plant and its defaults").  fossen (README "A REMUS 100 in a current"): an unmasked LQ gain
+# on its own linearisation at the straight-line point of (vehicle speed, reference heading),
+# re-linearised every 0.25 m/s / 10 deg, Bryson weights (0.1 m/s, 0.32 m, 5.7 deg; 10 N,
+# 15 deg); the improved law on its drag curve with a faster integral (ki 2 N/(m s), 15 N:
+# a 0.5 m/s head current costs 10.7 N of drag at 1.5 m/s), the law's position error bounded
+# to 3 m; ILOS guidance with a look-ahead of 15 m (its turning radius is 21 m at full
+# rudder: 10 m made a wing weave at full rudder after scenario 3's turn in a current).
+PLANT_DEFAULTS: dict[str, dict] = {
+    'seed': {},
+    'coupled': {},
+    'fossen': {
+        'vehicle': {'params_file': 'remus100_fossen.yaml'},
+        'controller': {
+            'law': 'improved', 'gain_policy': 'scheduled', 'sched_on': 'mixed',
+            'mask': 'auto', 'Q_diag': [100.0, 0.0, 0.0, 10.0, 10.0, 100.0],
+            'R_diag': [0.01, 14.6], 'along_gain': 5.0, 'ki': 2.0, 'integral_limit': 15.0,
+            'position_error_max': 3.0,
+        },
+        'formation': {'lookahead': 15.0, 'guidance': 'ilos', 'ilos_kappa': 1.0,
+                      'ilos_band': 0.5},
+    },
+}
 
 # keys of one item of the top-level ``failures`` list: (check, default)
 FAILURE_KEYS: dict[str, tuple] = {
@@ -143,8 +205,8 @@ SCHEMA: dict[str, dict[str, tuple]] = {
         'substeps': (_int_pos, 1),
     },
     'vehicle': {
-        'params_file': (_str, 'remus100.yaml'),
-        'profile': (_choice('seed', 'coupled'), 'seed'),
+        'params_file': (_str, 'remus100.yaml'),  # fossen: remus100_fossen.yaml (PLANT_DEFAULTS)
+        'profile': (_choice(*PLANTS), 'seed'),
         'fins': (_choice('code', 'table'), 'code'),
         # rated speed (m/s) of the planners' speed reference; null = U_max of params_file
         'u_max': (lambda v: v is None or _pos(v), None),
@@ -159,12 +221,13 @@ SCHEMA: dict[str, dict[str, tuple]] = {
         'range_gain': (_nonneg, 5.0),
         'sched_heading_deg': (_pos, 10.0),
         'sched_speed': (_pos, 0.25),
-        'sched_on': (_choice('reference', 'state'), 'reference'),
+        'sched_on': (_choice('reference', 'state', 'mixed'), 'reference'),
         'mask': (_choice('auto', 'true', 'false'), 'auto'),
         'uss': (_nonneg, 0.0),
         'along_gain': (_nonneg, 5.0),
         'ki': (_nonneg, 0.5),
         'integral_limit': (_nonneg, 5.0),
+        'position_error_max': (_pos_or_inf, math.inf),  # m, bound on the law's position error
     },
     'estimator': {
         'method': (_choice('finite_difference', 'kalman'), 'finite_difference'),
@@ -179,6 +242,11 @@ SCHEMA: dict[str, dict[str, tuple]] = {
         'lead_start': (_vec(2), [0.0, 0.0]),
         'initial_speed': (_pos, 0.1),
         'lookahead': (_nonneg, 10.0),
+        # heading law in a current (formation_planner.guidance): lookahead | ilos
+        'guidance': (_choice('lookahead', 'ilos'), 'lookahead'),
+        'ilos_kappa': (_pos, 0.4),             # m/s, ILOS integral gain
+        'ilos_max_correction_deg': (_pos, 30.0),  # deg, bound of the integral's correction
+        'ilos_band': (_pos_or_inf, 2.0),       # m, integrate only within it (.inf: always)
     },
     'formation.search': {
         'type': (_choice('triangle', 'line_abreast', 'slots'), 'triangle'),
@@ -222,6 +290,22 @@ SCHEMA: dict[str, dict[str, tuple]] = {
         'min_interval': (_nonneg, 0.0),        # s between one sender's messages (modem rate)
         'max_bytes': (_int_nonneg, 0),         # bytes per message, 0 = unlimited
         'oversize': (_choice('truncate', 'drop'), 'truncate'),
+    },
+    # the water (auv_dynamics_sim.current): map frame, direction the water moves toward,
+    # counter-clockwise from x; applied by the dynamics of every vehicle, not to the target
+    # (its track is over ground)
+    'current': {
+        'model': (_choice('constant', 'random_walk'), 'constant'),
+        'speed': (_nonneg, 0.0),               # m/s (random walk: mean and initial value)
+        'direction_deg': (_num, 0.0),          # deg (random walk: mean and initial value)
+        'speed_sigma': (_nonneg, 0.0),         # (m/s)/sqrt(s), random walk diffusion
+        'direction_sigma_deg': (_nonneg, 0.0),  # deg/sqrt(s)
+        'speed_tau_s': (_pos_or_inf_s, 100.0),  # s, correlation time (MSS SIMremus100: 100)
+        'direction_tau_s': (_pos_or_inf_s, 200.0),  # s (SIMremus100: 200)
+        'speed_limits': (_limits, None),       # [min, max] m/s; null: [0, unlimited]
+        'direction_limits_deg': (_limits, None),  # [min, max] deg; null: unbounded
+        'sample_interval_s': (_pos, 1.0),      # s, linear in between (SIMremus100: 1 s)
+        'seed': (_seed_or_null, None),         # null: the scenario seed
     },
     # lost and late vehicles (formation_planner.planner)
     'peers': {
@@ -320,7 +404,13 @@ def _check_section(src: str, sec: str, given: Any, out: dict) -> None:
 
 
 def validate_data(raw: Any, src: str) -> dict:
-    """Check a parsed scenario mapping against :data:`SCHEMA`; return it with defaults."""
+    """Check a parsed scenario mapping against :data:`SCHEMA`; return it with defaults.
+
+    A ``plants`` section still in ``raw`` (a stored scenario file) is resolved first, for
+    the file's own plant (:func:`resolve_plant`).
+    """
+    if isinstance(raw, dict) and 'plants' in raw:
+        raw = resolve_plant(raw, {}, src)
     if not isinstance(raw, dict):
         raise ScenarioError(f'{src}: expected a YAML mapping at the top level, found '
                             f'{type(raw).__name__}')
@@ -345,6 +435,7 @@ def validate_data(raw: Any, src: str) -> dict:
                 f'{src}: key formation.{which}.slots: expected at least {n} slots '
                 f'(n_vehicles), found {len(f["slots"])}')
     _check_peers_acomms(src, data)
+    _check_current(src, data['current'])
     data['failures'] = _check_failures(src, data['failures'], n)
     if data['time']['duration'] < data['time']['dt']:
         raise ScenarioError(
@@ -386,6 +477,24 @@ def _check_peers_acomms(src: str, data: dict) -> None:
             f'dt) + dt [+ max_range / sound_speed]), found {p["lost_timeout"]}')
     if p['startup_grace'] is None:
         p['startup_grace'] = p['lost_timeout']
+
+
+def _check_current(src: str, c: dict) -> None:
+    """The random walk's limits must contain its mean (MSS oceanCurrents: the same rule)."""
+    if c['model'] != 'random_walk':
+        return
+    lim = c['speed_limits']
+    if lim is not None and not (0.0 <= lim[0] <= c['speed'] <= lim[1]):
+        raise ScenarioError(
+            f'{src}: key current.speed_limits: expected [min, max] with 0 <= min <= '
+            f'current.speed ({c["speed"]:g} m/s) <= max, found {lim!r}')
+    lim = c['direction_limits_deg']
+    d = c['direction_deg']
+    if lim is not None and not (d - 180.0 <= lim[0] <= d <= lim[1] <= d + 180.0):
+        raise ScenarioError(
+            f'{src}: key current.direction_limits_deg: expected [min, max] with '
+            f'current.direction_deg - 180 <= min <= current.direction_deg ({d:g} deg) <= max '
+            f'<= current.direction_deg + 180, found {lim!r}')
 
 
 def _check_failures(src: str, given: list, n: int) -> list:
@@ -439,7 +548,10 @@ def load_scenario(name_or_path, n_vehicles: int | None = None,
     duration : float, optional
         Override ``time.duration`` (s).
     overrides : dict, optional
-        Nested mapping merged over the file before validation (e.g. from tests).
+        Nested mapping merged over the file before validation (e.g. from tests, or
+        :func:`cli_overrides`); a plant other than the file's own (``vehicle.profile``)
+        brings its :data:`PLANT_DEFAULTS` and the file's ``plants.<plant>`` section
+        (module docstring, "The plant and its defaults").
 
     Raises
     ------
@@ -457,7 +569,7 @@ def load_scenario(name_or_path, n_vehicles: int | None = None,
                             f'{getattr(exc, "problem", exc)}') from None
     except OSError as exc:
         raise ScenarioError(f'{src}: cannot read: {exc.strerror}') from None
-    raw = _merge(raw, overrides or {})
+    raw = resolve_plant(raw, overrides or {}, src)
     if isinstance(raw, dict):
         if n_vehicles is not None:
             raw.setdefault('formation', {})
@@ -469,6 +581,148 @@ def load_scenario(name_or_path, n_vehicles: int | None = None,
                 raw['time']['duration'] = duration
     data = validate_data(raw, src)
     return Scenario(name=data['name'], path=path, data=data)
+
+
+def _profile_of(d: Any) -> Any:
+    v = d.get('vehicle') if isinstance(d, dict) else None
+    return v.get('profile') if isinstance(v, dict) else None
+
+
+def resolve_plant(raw: Any, overrides: dict, src: str) -> Any:
+    """The layers of a scenario for its plant, merged (module docstring, "The plant and
+    its defaults"): plant defaults and the file (the file wins for its own plant, the
+    defaults for another), the file's ``plants.<plant>`` section, then ``overrides``.
+
+    The ``plants`` section is checked here (keys and values, errors named
+    ``plants.<plant>.<section>.<key>``) and removed.  ``raw`` is not modified.
+    """
+    if not isinstance(raw, dict):
+        return _merge(raw, overrides)
+    raw = dict(raw)
+    plants = _check_plants(src, raw.pop('plants', None))
+    own = _profile_of(raw) or 'seed'
+    plant = _profile_of(overrides) or own
+    defaults = PLANT_DEFAULTS.get(plant, {}) if isinstance(plant, str) else {}
+    merged = _merge(defaults, raw) if plant == own else _merge(raw, defaults)
+    merged = _merge(merged, plants.get(plant) or {}) if isinstance(plant, str) else merged
+    return _merge(merged, overrides)
+
+
+def _check_plants(src: str, plants: Any) -> dict:
+    """Validate a ``plants: {<plant>: {<section>: {<key>: value}}}`` section."""
+    if plants is None:
+        return {}
+    if not isinstance(plants, dict):
+        raise ScenarioError(f'{src}: key plants: expected a mapping of plant names '
+                            f'({", ".join(PLANTS)}) to scenario sections, found {plants!r}')
+    top = [sec for sec in _SECTIONS if '.' not in sec]
+    for name, sections in plants.items():
+        if name not in PLANTS:
+            raise ScenarioError(f'{src}: unknown key plants.{name}; expected one of: '
+                                f'{", ".join(PLANTS)}')
+        if sections is None:
+            continue
+        if not isinstance(sections, dict):
+            raise ScenarioError(f'{src}: key plants.{name}: expected a mapping of scenario '
+                                f'sections, found {sections!r}')
+        for sec, given in sections.items():
+            if sec not in top:
+                raise ScenarioError(f'{src}: unknown key plants.{name}.{sec}; expected one '
+                                    f'of: {", ".join(sorted(top))}')
+            if sec == 'vehicle' and isinstance(given, dict) and 'profile' in given:
+                raise ScenarioError(f'{src}: key plants.{name}.vehicle.profile: expected '
+                                    f'nothing (the plant is vehicle.profile or --plant), '
+                                    f'found {given["profile"]!r}')
+            _check_partial(src, f'plants.{name}.', sec, given)
+    return plants
+
+
+def _check_partial(src: str, prefix: str, sec: str, given: Any) -> None:
+    """Check the keys and values of a partial section (no required keys, no defaults)."""
+    if given is None:
+        return
+    label = prefix + sec
+    if not isinstance(given, dict):
+        raise ScenarioError(f'{src}: key {label}: expected a mapping, found {given!r}')
+    spec = SCHEMA[sec]
+    nested = {s.split('.')[-1]: s for s in SCHEMA
+              if s.startswith(sec + '.') and s.count('.') == sec.count('.') + 1}
+    for key, value in given.items():
+        if key in nested:
+            _check_partial(src, prefix, nested[key], value)
+        elif key in spec:
+            check = spec[key][0]
+            if not check(value):
+                raise ScenarioError(f'{src}: key {label}.{key}: expected '
+                                    f'{getattr(check, "expected", "a valid value")}, found '
+                                    f'{value!r}')
+        else:
+            known = ', '.join(sorted(list(spec) + list(nested)))
+            raise ScenarioError(f'{src}: unknown key {label}.{key}; expected one of: {known}')
+
+
+def parse_current(value: Any) -> tuple[float, float]:
+    """``--current SPEED,DIRECTION_DEG`` -> ``(speed m/s, direction deg)``.
+
+    ``value`` is the option's text (``'0.3,90'``) or a pair of numbers.  The direction is
+    the one the water moves toward, map frame, counter-clockwise from x.
+
+    Raises
+    ------
+    ScenarioError
+        One line: ``--current: expected SPEED,DIRECTION_DEG ..., found ...``.
+    """
+    expected = ('--current: expected SPEED,DIRECTION_DEG (speed >= 0 m/s, direction in deg '
+                'the water moves toward, counter-clockwise from map x, e.g. 0.3,90)')
+    try:
+        if isinstance(value, str):
+            parts = [p.strip() for p in value.split(',')]
+            if len(parts) != 2:
+                raise ValueError
+            speed, direction = float(parts[0]), float(parts[1])
+        else:
+            speed, direction = (float(v) for v in value)
+    except (TypeError, ValueError):
+        raise ScenarioError(f'{expected}, found {value!r}') from None
+    if not (math.isfinite(speed) and math.isfinite(direction) and speed >= 0.0):
+        raise ScenarioError(f'{expected}, found {value!r}')
+    return speed, direction
+
+
+def cli_overrides(plant: str | None = None, current: Any = None) -> dict:
+    """The ``--plant`` and ``--current`` options of the launcher and the runner as scenario
+    overrides for :func:`load_scenario` (``overrides=``).
+
+    Parameters
+    ----------
+    plant : {'seed', 'coupled', 'fossen'} or None
+        ``vehicle.profile``; a plant other than the file's brings its
+        :data:`PLANT_DEFAULTS` (module docstring).
+    current : str or (float, float) or None
+        ``'SPEED,DIRECTION_DEG'`` (:func:`parse_current`): a constant current, replacing
+        the scenario's ``current`` model, speed and direction (and its limits).
+
+    Returns
+    -------
+    dict
+        ``{'vehicle': {'profile': plant}, 'current': {...}}`` (only what was given).
+
+    Raises
+    ------
+    ScenarioError
+        One line naming the option, what is expected and what was found.
+    """
+    out: dict = {}
+    if plant is not None:
+        if plant not in PLANTS:
+            raise ScenarioError(f'--plant: expected one of {", ".join(PLANTS)}, found '
+                                f'{plant!r}')
+        out['vehicle'] = {'profile': plant}
+    if current is not None:
+        speed, direction = parse_current(current)
+        out['current'] = {'model': 'constant', 'speed': speed, 'direction_deg': direction,
+                          'speed_limits': None, 'direction_limits_deg': None}
+    return out
 
 
 def _merge(base, over):
