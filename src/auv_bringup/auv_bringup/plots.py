@@ -5,7 +5,8 @@ One set per run, the same for a monolithic-runner result and a recorded bag:
 ========================  =====================================================  ==========
 file                      content                                                thesis
 ========================  =====================================================  ==========
-``xy.png``                target and vehicle tracks, formation every 20 s        6.1, 6.8
+``xy.png``                target and vehicle tracks, formation every 20 s (and   6.1, 6.8
+                          an arrow for the ocean current, if the run had one)
 ``xy_transition.png``     zoom on the search-to-track switch                     6.2
 ``xy_turn.png``           zoom on the target's heading change (only if it turns) 6.15
 ``states.png``            u, v, r, psi of every vehicle                          6.3, 6.9
@@ -37,7 +38,8 @@ from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 
-from auv_bringup.metrics import SETTLE_TOL, Histories, formation_errors, neighbour_pairs
+from auv_bringup.metrics import (SETTLE_TOL, Histories, current_metrics, formation_errors,
+                                 neighbour_pairs)
 
 __all__ = ['DPI', 'SNAPSHOT_INTERVAL', 'derived', 'figure_xy', 'figure_transition',
            'figure_turn', 'figure_states', 'figure_controls', 'figure_range_error',
@@ -246,6 +248,16 @@ def _draw_xy(fig: Figure, h: Histories, t_switch: float | None, interval: float,
     xlim, ylim = _xy_limits(h, window)
     ax.set_xlim(*xlim)
     ax.set_ylim(*ylim)
+    water = current_metrics(h)
+    if water is not None:                # the mean current, as an arrow in the corner
+        vx, vy = water['mean_mps']
+        n = float(np.hypot(vx, vy))
+        ax.annotate('', xy=(0.9 + 0.06 * vx / n, 0.1 + 0.06 * vy / n),
+                    xytext=(0.9 - 0.06 * vx / n, 0.1 - 0.06 * vy / n),
+                    xycoords='axes fraction', arrowprops={'arrowstyle': '-|>', 'lw': 2.0,
+                                                          'color': 'tab:blue'})
+        ax.text(0.9, 0.19, f'current {water["speed_mean_mps"]:.2f} m/s', ha='center',
+                transform=ax.transAxes, fontsize=8, color='tab:blue')
     ax.set_aspect('equal', adjustable='box')
     ax.set_xlabel('X (m)')
     ax.set_ylabel('Y (m)')

@@ -76,6 +76,9 @@ def test_the_current_is_recorded(run, tmp_path):
         back, _ = load_run_folder(tmp_path)
         assert np.array_equal(back.current, h.current)
         assert back.thrust_max == h.thrust_max and back.rudder_max == h.rudder_max
+        from auv_bringup.plots import figure_xy
+        texts = [t.get_text() for t in figure_xy(back, m).axes[0].texts]
+        assert 'current 0.30 m/s' in texts                 # the arrow's label
 
 
 def test_without_ilos_a_cross_current_leaves_a_standing_offset():
