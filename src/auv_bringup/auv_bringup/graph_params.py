@@ -113,10 +113,10 @@ def _flat_slots(form: Formation) -> list:
 
 def current_flat(sc: Scenario) -> dict:
     """The scenario's ``current`` section as the ``current_*`` parameters of the dynamics
-    nodes (SI, rad; an infinite correlation time as 0, no limits as [])."""
+    nodes (SI, rad; an infinite correlation time as 0, no limits left out)."""
     c = sc.data['current']
     sl, dl = c['speed_limits'], c['direction_limits_deg']
-    return {
+    out = {
         'current_model': c['model'], 'current_speed': float(c['speed']),
         'current_direction': math.radians(c['direction_deg']),
         'current_speed_sigma': float(c['speed_sigma']),
@@ -125,10 +125,15 @@ def current_flat(sc: Scenario) -> dict:
         else 0.0,
         'current_direction_tau': float(c['direction_tau_s'])
         if math.isfinite(c['direction_tau_s']) else 0.0,
-        'current_speed_limits': [] if sl is None else [float(v) for v in sl],
-        'current_direction_limits': [] if dl is None else [math.radians(v) for v in dl],
         'current_sample_interval': float(c['sample_interval_s']),
         'current_seed': sc.seed if c['seed'] is None else int(c['seed'])}
+    # no limits: the parameter is left out (its default is []; a params file avoids empty
+    # arrays, which ROS 2 YAML parameter files cannot type)
+    if sl is not None:
+        out['current_speed_limits'] = [float(v) for v in sl]
+    if dl is not None:
+        out['current_direction_limits'] = [math.radians(v) for v in dl]
+    return out
 
 
 def node_flat_params(sc: Scenario, mode: str = 'lockstep', rtf: float = 1.0) -> dict:

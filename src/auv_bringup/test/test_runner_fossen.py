@@ -106,3 +106,13 @@ def test_the_thesis_controller_fails_on_the_fossen_plant_and_the_run_ends_cleanl
     assert np.all(np.isfinite(r.histories.x))
     assert min(v['saturated_fraction'] for v in m['vehicles']) > 0.5
     assert m['lead_range_final_m'] > 100.0
+
+
+def test_still_water_runs_are_todays_runs():
+    """A scenario with an explicit still current (speed 0, any direction) and the same
+    scenario without a current section give the same histories, bit for bit."""
+    base = runner.run(load_scenario('scenario1', duration=20.0)).histories
+    still = runner.run(load_scenario('scenario1', duration=20.0, overrides=cli_overrides(
+        current='0,45'))).histories
+    assert still.x.tobytes() == base.x.tobytes() and still.tau.tobytes() == base.tau.tobytes()
+    assert np.all(base.current == 0.0)
