@@ -751,13 +751,19 @@ def main(argv=None) -> int:
     ap.add_argument('--rtf', type=float, default=1.0, help='real-time factor (realtime)')
     ap.add_argument('--out', required=True, help='output folder')
     ap.add_argument('--no-record', action='store_true', help='no recorder node')
+    ap.add_argument('--plant', default=None, metavar='seed|coupled|fossen',
+                    help='vehicle dynamics (cli_overrides)')
+    ap.add_argument('--current', default=None, metavar='SPEED,DIRECTION_DEG',
+                    help='constant ocean current (cli_overrides)')
     args = ap.parse_args(argv)
     try:
         if args.vehicles is not None and args.vehicles < 1:
             raise ScenarioError(f'--vehicles: expected an integer >= 1, found {args.vehicles}')
         if args.rtf <= 0:
             raise ScenarioError(f'--rtf: expected a positive number, found {args.rtf}')
-        sc = load_scenario(args.scenario, n_vehicles=args.vehicles, duration=args.duration)
+        over = cli_overrides(plant=args.plant, current=args.current)
+        sc = load_scenario(args.scenario, n_vehicles=args.vehicles, duration=args.duration,
+                           overrides=over)
         from auv_bringup.graph_params import write_params
         write_params(sc, Path(args.out), mode=args.mode, rtf=args.rtf,
                      record=not args.no_record)

@@ -168,3 +168,19 @@ def test_runner_cli_rejects_bad_options_with_one_line(capsys, tmp_path, args, ms
     err = capsys.readouterr().err.strip().splitlines()
     assert rc == 2 and err == [err[0]] and err[0].startswith(msg)
     assert not (tmp_path / 'o').exists()
+
+
+def test_make_params_takes_the_same_options(capsys, tmp_path):
+    from auv_bringup.scenario import main
+    assert main(['scenario1', '--out', str(tmp_path / 'p'), '--current', '0.3,150',
+                 '--no-record']) == 0
+    doc = yaml.safe_load((tmp_path / 'p' / 'params.yaml').read_text())
+    dyn = doc['/auv2/dynamics_sim']['ros__parameters']
+    assert dyn['current_speed'] == 0.3 and dyn['current_model'] == 'constant'
+    assert math.isclose(dyn['current_direction'], math.radians(150.0))
+    assert 'current_speed_limits' not in dyn              # no empty arrays in a params file
+    capsys.readouterr()
+    assert main(['scenario1', '--out', str(tmp_path / 'q'), '--plant', 'remus']) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err == ["make_params: --plant: expected one of seed, coupled, fossen, found "
+                   "'remus'"]

@@ -78,11 +78,11 @@ from formation_planner.estimator import (
     validate_estimator)
 from formation_planner.formation import (
     SLOT_POLICIES, Formation, line_abreast, reform_slots, search_triangle)
-from formation_planner.guidance import ILOS, GuidanceConfig, validate_guidance
 from formation_planner.geometry import (
     lookahead_heading,
     lead_reference, search_path_point, slot_reference, target_from_contact,
     wing_reference)
+from formation_planner.guidance import ILOS, GuidanceConfig, validate_guidance
 from formation_planner.modes import MODES, SEARCH, TRACK, ModeMachine
 
 __all__ = [
