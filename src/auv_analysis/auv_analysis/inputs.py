@@ -71,7 +71,9 @@ def classify(path: Path) -> str:
                        f'output), metadata.yaml or *.mcap (bag), found {found}')
 
 
-def _npz_arrays(npz: Path) -> tuple[dict, Optional[np.ndarray]]:
+def _npz_arrays(npz: Path) -> tuple[dict, Optional[np.ndarray], dict]:
+    """The required arrays, ``track_slots`` (or None) and the optional arrays
+    (``current``, ``thrust_max``, ``rudder_max``) of a runner histories file."""
     try:
         with np.load(npz) as d:
             missing = [k for k in _RUNNER_KEYS if k not in d.files]
@@ -83,20 +85,22 @@ def _npz_arrays(npz: Path) -> tuple[dict, Optional[np.ndarray]]:
                 slots = d['track_slots'] if 'track_slots' in d.files else None
             except ValueError:          # saved as None (object array)
                 slots = None
+            opt = {k: d[k] for k in ('current', 'thrust_max', 'rudder_max') if k in d.files}
     except AnalyzeError:
         raise
     except Exception as exc:            # zipfile / numpy / OS errors of a damaged file
         raise AnalyzeError(f'{npz}: unreadable; expected a numpy .npz archive, found '
                            f'{type(exc).__name__}: {one_line(exc)}') from None
-    return a, slots
+    return a, slots, opt
 
 
 def load_run_folder(folder: Path) -> Loaded:
     """A monolithic-runner output folder (``histories.npz``; scenario from ``metrics.json``)."""
-    a, slots = _npz_arrays(folder / RUNNER_FILE)
+    a, slots, opt = _npz_arrays(folder / RUNNER_FILE)
+    limits = {k: float(opt[k]) for k in ('thrust_max', 'rudder_max') if k in opt}
     h = Histories(t=a['t'], x=a['x'], tau=a['tau'], x_ref=a['x_ref'], target=a['target'],
                   mode=a['mode'], lead=a['lead'], L=float(a['L']), W=float(a['W']),
-                  track_slots=slots)
+                  track_slots=slots, current=opt.get('current'), **limits)
     loaded = Loaded(histories=h, kind='runner')
     mfile = folder / 'metrics.json'
     if mfile.is_file():

@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from auv_bringup.scenario import Scenario, ScenarioError, load_scenario
+from auv_bringup.scenario import Scenario, ScenarioError, cli_overrides, load_scenario
 from auv_dynamics_sim import params as dyn_params
 from auv_common.core import topics as T
 from auv_common.core.params_spec import ParamSpec, coerce_numbers
@@ -41,8 +41,8 @@ NODES_PER_VEHICLE = (('auv_dynamics_sim', 'dynamics_sim'),
 class RunConfig:
     """Everything a run needs, built from one scenario through the nodes' builders."""
 
-    vehicle_params: object            # RemusParams
-    initial_states: np.ndarray        # (N, 6)
+    vehicle_params: object            # RemusParams or FossenParams
+    initial_states: np.ndarray        # (N, n_states): fossen appends its actuator states
     substeps: int
     controllers: tuple                # ControllerConfig per vehicle
     planners: tuple                   # PlannerConfig per vehicle
@@ -55,6 +55,7 @@ class RunConfig:
     search_slots: np.ndarray          # (N, 2)
     channels: tuple = ()              # ChannelConfig per receiving vehicle
     failures: tuple = ()              # validated scenario failures (dicts)
+    current: object = None            # CurrentConfig of the dynamics (the same for all)
 
 
 def _formation(spec: dict, n: int, W: float, name: str) -> Formation:
@@ -115,6 +116,31 @@ def _flat_slots(form: Formation) -> list:
     return [float(v) for slot in form.slots for v in slot]
 
 
+def current_flat(sc: Scenario) -> dict:
+    """The scenario's ``current`` section as the ``current_*`` parameters of the dynamics
+    nodes (SI, rad; an infinite correlation time as 0, no limits left out)."""
+    c = sc.data['current']
+    sl, dl = c['speed_limits'], c['direction_limits_deg']
+    out = {
+        'current_model': c['model'], 'current_speed': float(c['speed']),
+        'current_direction': math.radians(c['direction_deg']),
+        'current_speed_sigma': float(c['speed_sigma']),
+        'current_direction_sigma': math.radians(c['direction_sigma_deg']),
+        'current_speed_tau': float(c['speed_tau_s']) if math.isfinite(c['speed_tau_s'])
+        else 0.0,
+        'current_direction_tau': float(c['direction_tau_s'])
+        if math.isfinite(c['direction_tau_s']) else 0.0,
+        'current_sample_interval': float(c['sample_interval_s']),
+        'current_seed': sc.seed if c['seed'] is None else int(c['seed'])}
+    # no limits: the parameter is left out (its default is []; a params file avoids empty
+    # arrays, which ROS 2 YAML parameter files cannot type)
+    if sl is not None:
+        out['current_speed_limits'] = [float(v) for v in sl]
+    if dl is not None:
+        out['current_direction_limits'] = [math.radians(v) for v in dl]
+    return out
+
+
 def node_flat_params(sc: Scenario, mode: str = 'lockstep', rtf: float = 1.0) -> dict:
     """``{node fqn: flat parameter dict}`` for every node of the scenario's graph."""
     d = sc.data
@@ -137,11 +163,12 @@ def node_flat_params(sc: Scenario, mode: str = 'lockstep', rtf: float = 1.0) -> 
                'fins': d['vehicle']['fins']}
     common = {'dt': sc.dt, 'mode': mode}
     u_max = rated_speed(sc)
+    water = current_flat(sc)
     out: dict = {}
     for i in range(n):
         ns = f'/auv{i}'
         out[f'{ns}/dynamics_sim'] = {'index': i, **common, 'substeps': d['time']['substeps'],
-                                     **vehicle, 'initial_state': x0[i].tolist()}
+                                     **vehicle, 'initial_state': x0[i].tolist(), **water}
         out[f'{ns}/lq_controller'] = {
             'index': i, **common, **vehicle, 'Q': list(c['Q_diag']), 'R': list(c['R_diag']),
             'law': c['law'], 'gain_policy': c['gain_policy'], 'sched_on': c['sched_on'],
@@ -149,6 +176,8 @@ def node_flat_params(sc: Scenario, mode: str = 'lockstep', rtf: float = 1.0) -> 
             'range_gain': c['range_gain'], 'uss': c['uss'], 'mask': c['mask'],
             'along_gain': c['along_gain'], 'ki': c['ki'],
             'integral_limit': c['integral_limit'],
+            'position_error_max': c['position_error_max']
+            if math.isfinite(c['position_error_max']) else 0.0,
             'K_printed': [float(v) for row in c['K_printed'] for v in row]}
         out[f'{ns}/formation_planner'] = {
             'index': i, **common, 'n_vehicles': n, 'L': f['L'], 'track_spacing': f['W'],
@@ -156,7 +185,9 @@ def node_flat_params(sc: Scenario, mode: str = 'lockstep', rtf: float = 1.0) -> 
             'search_heading': math.radians(f['search_heading_deg']),
             'search_speed': f['search_speed'], 'search_origin': list(f['lead_start']),
             'default_target_speed': f['search_speed'], 'lookahead': f['lookahead'],
-            'u_max': u_max,
+            'u_max': u_max, 'guidance': f['guidance'], 'ilos_kappa': f['ilos_kappa'],
+            'ilos_max_correction': math.radians(f['ilos_max_correction_deg']),
+            'ilos_band': f['ilos_band'] if math.isfinite(f['ilos_band']) else 0.0,
             'estimator_method': e['method'], 'estimator_q': e['q'],
             'range_noise_std': s['range_noise_std'],
             'bearing_noise_std': math.radians(s['bearing_noise_std_deg']), **links}
@@ -198,6 +229,7 @@ def build_configs(sc: Scenario) -> RunConfig:
                                             f'/auv{i}/formation_planner') for i in range(n))
     tgt = tgt_params.build(flat['/target_sim'], '/target_sim')
     target, sonar, seed = tgt.target, tgt.sonar, tgt.seed
+    current = dyn_params.build_current(flat['/auv0/dynamics_sim'], '/auv0/dynamics_sim')
     search, track = formations(sc)
     f = sc.data['formation']
     return RunConfig(
@@ -205,7 +237,7 @@ def build_configs(sc: Scenario) -> RunConfig:
         planners=plans, target=target, sonar=sonar, seed=seed, L=float(f['L']),
         W=float(f['W']), track_slots=np.array(track.slots[:n], float),
         search_slots=np.array(search.slots[:n], float), channels=chans,
-        failures=tuple(dict(x) for x in sc.data['failures']))
+        failures=tuple(dict(x) for x in sc.data['failures']), current=current)
 
 
 @dataclass(frozen=True)
@@ -310,13 +342,19 @@ def main(argv=None) -> int:
     ap.add_argument('--rtf', type=float, default=1.0, help='real-time factor (realtime)')
     ap.add_argument('--out', required=True, help='output folder')
     ap.add_argument('--no-record', action='store_true', help='no recorder node')
+    ap.add_argument('--plant', default=None, metavar='seed|coupled|fossen',
+                    help='vehicle dynamics (cli_overrides)')
+    ap.add_argument('--current', default=None, metavar='SPEED,DIRECTION_DEG',
+                    help='constant ocean current (cli_overrides)')
     args = ap.parse_args(argv)
     try:
         if args.vehicles is not None and args.vehicles < 1:
             raise ScenarioError(f'--vehicles: expected an integer >= 1, found {args.vehicles}')
         if args.rtf <= 0:
             raise ScenarioError(f'--rtf: expected a positive number, found {args.rtf}')
-        sc = load_scenario(args.scenario, n_vehicles=args.vehicles, duration=args.duration)
+        over = cli_overrides(plant=args.plant, current=args.current)
+        sc = load_scenario(args.scenario, n_vehicles=args.vehicles, duration=args.duration,
+                           overrides=over)
         write_params(sc, Path(args.out), mode=args.mode, rtf=args.rtf,
                      record=not args.no_record)
     except (ScenarioError, ValueError, FileNotFoundError) as exc:

@@ -20,9 +20,20 @@ runner records who is alive, the lead as seen by the lowest-index alive vehicle 
 used by the metrics) and by every vehicle, the slot offset each vehicle steers to, each
 planner's target estimate and its 1-sigma uncertainty, and at the end the link counters.
 
+The water: the scenario's ``current`` (:class:`auv_dynamics_sim.current.CurrentField`)
+gives the same ``(Vx, Vy)`` to every vehicle's dynamics at step k, held over the step
+(also to a drifting, failed vehicle); it is recorded as ``Histories.current`` (n, 2).  The
+target is not in the water model: its track is over ground (the thesis's target motion is
+a track over ground, and a surface or underwater target navigating by GPS or DVL bottom
+lock holds it in a current too).  The plant: a profile with actuator states (fossen,
+``params.n_states = 8``) is integrated with its full state; the planners, controllers and
+histories see its first six entries ``[u, v, r, X, Y, psi]``, as the node graph's odometry
+carries them.
+
 Usage::
 
     run_scenario [scenario1|path.yaml] [--vehicles N] [--duration S] [--out DIR]
+                 [--plant seed|coupled|fossen] [--current SPEED,DIRECTION_DEG]
 
 writes ``DIR/histories.npz`` (time histories), ``DIR/histories.csv`` and
 ``DIR/metrics.json``, and prints the metrics summary.
@@ -41,7 +52,7 @@ import numpy as np
 
 from auv_analysis.metrics import Histories, compute_metrics, summary_lines
 from auv_analysis.metrics import json_default as _json_default
-from auv_bringup.scenario import ScenarioError, Scenario, load_scenario
+from auv_bringup.scenario import ScenarioError, Scenario, cli_overrides, load_scenario
 
 
 @dataclass
@@ -50,7 +61,7 @@ class RunResult:
 
     scenario: Scenario
     histories: Histories
-    x_final: np.ndarray          # (N, 6) state at t_n
+    x_final: np.ndarray          # (N, n_states) state at t_n (fossen: 8 states)
     n_relin: np.ndarray          # (N,) number of gain computations per vehicle
     gains: list                  # per vehicle: list of (t, K (2x6), x_lin (6,))
     events: list                 # (t, index, text)
@@ -73,6 +84,7 @@ class _Run:
 
     def __init__(self, sc: Scenario, wire: bool):
         from auv_bringup.graph_params import build_configs
+        from auv_dynamics_sim.current import CurrentField
         from auv_lq_controller.lq import LQTracker
         from formation_planner.acomms import AcousticChannel
         from formation_planner.planner import FormationPlanner
@@ -84,6 +96,9 @@ class _Run:
         self.n = n = sc.n_steps
         self.dt = sc.dt
         self.x = [np.array(x0, dtype=float) for x0 in cfg.initial_states]
+        self.wide = cfg.vehicle_params.n_states > 6      # actuator states after the six
+        self.water = CurrentField(cfg.current)
+        self.cur = None                                  # (Vx, Vy) of this step, or None
         self.target = TargetModel(cfg.target)
         self.sonar = SonarModel(cfg.sonar, cfg.seed)
         self.new_planner = lambda i: FormationPlanner(cfg.planners[i], i)
@@ -102,6 +117,7 @@ class _Run:
         self.SLOT = np.zeros((n, nv, 2))
         self.TEST = np.full((n, nv, 2), np.nan)
         self.TSTD = np.full((n, nv), np.nan)
+        self.CUR = np.zeros((n, 2))
         self.gains = [[] for _ in range(nv)]
         self.events = []
         self.heard: dict = {}
@@ -116,6 +132,9 @@ class _Run:
         xt, yt, psit, vt = self.target.state
         self.T[k] = t
         self.TGT[k] = (xt, yt, psit, vt)
+        self.cur = None if self.water.cfg.still else self.water.current_at(k)
+        if self.cur is not None:
+            self.CUR[k] = self.cur
         sent = {}
         for i in range(self.n_veh):
             if self._vehicle_up(k, t, i):
@@ -135,8 +154,9 @@ class _Run:
         if not up:
             if k == 0 or self.ALIVE[k - 1, i]:
                 self.events.append((t, i, 'vehicle down: planner and controller stopped'))
-            self.X[k, i] = self.x[i]
-            self.XREF[k, i] = self.XREF[k - 1, i] if k else self.x[i]
+            xi = self._six(i)
+            self.X[k, i] = xi
+            self.XREF[k, i] = self.XREF[k - 1, i] if k else xi
             self.MODE[k, i] = self.MODE[k - 1, i] if k else 0
             self.SLOT[k, i] = self.SLOT[k - 1, i] if k else 0.0
         elif k > 0 and not self.ALIVE[k - 1, i]:
@@ -148,7 +168,7 @@ class _Run:
     def _vehicle_step(self, k: int, t: float, i: int, xt: float, yt: float):
         """Sonar, planner and controller of vehicle i (what its nodes do at step k)."""
         W = self.W
-        xi = self.x[i]
+        xi = self._six(i)
         xw = W.state(xi) if W else xi           # /auvN/odom as the nodes decode it
         contacts = self.sonar.measure(k, t, i, xw[3], xw[4], xw[5], xt, yt)
         if W:
@@ -163,6 +183,11 @@ class _Run:
         self.events += [(t, i, e) for e in out.events]
         self._record(k, i, xi, tau, out)
         return out.broadcast
+
+    def _six(self, i: int) -> np.ndarray:
+        """``[u, v, r, X, Y, psi]`` of vehicle i (a plant with actuator states: its first
+        six entries, as the graph's odometry carries them)."""
+        return self.x[i][:6] if self.wide else self.x[i]
 
     def _record(self, k: int, i: int, xi, tau, out) -> None:
         self.X[k, i] = xi
@@ -182,9 +207,11 @@ class _Run:
         params, sub = self.cfg.vehicle_params, self.cfg.substeps
         for i in range(self.n_veh):
             if self.ALIVE[k, i]:
-                self.x[i] = rk4_step(self.x[i], self.TAU[k, i], self.dt, params, sub)
+                self.x[i] = rk4_step(self.x[i], self.TAU[k, i], self.dt, params, sub,
+                                     current=self.cur)
             elif _failure_of(self.cfg.failures, i, t)['motion'] == 'drift':
-                self.x[i] = rk4_step(self.x[i], _ZERO_TAU, self.dt, params, sub)
+                self.x[i] = rk4_step(self.x[i], _ZERO_TAU, self.dt, params, sub,
+                                     current=self.cur)
         self.target.step(self.dt)
 
     def result(self, wall: float) -> RunResult:
@@ -196,7 +223,7 @@ class _Run:
                       mode=self.MODE, lead=self.LEAD, L=cfg.L, W=cfg.W,
                       thrust_max=cfg.vehicle_params.thrust_max,
                       rudder_max=cfg.vehicle_params.rudder_max, track_slots=cfg.track_slots,
-                      alive=self.ALIVE, slot_offset=self.SLOT)
+                      alive=self.ALIVE, slot_offset=self.SLOT, current=self.CUR)
         return RunResult(scenario=self.sc, histories=h, x_final=np.array(self.x),
                          n_relin=np.array([tr.n_relin for tr in self.trackers]),
                          gains=self.gains, events=self.events, wall_time_s=wall,
@@ -253,12 +280,13 @@ def save(result: RunResult, out: Path) -> dict:
     extra = {}
     for name, arr in (('alive', h.alive), ('slot_offset', result.slot_offset),
                       ('leads', result.leads), ('target_est', result.target_est),
-                      ('target_std', result.target_std)):
+                      ('target_std', result.target_std), ('current', h.current)):
         if arr is not None:
             extra[name] = arr
     np.savez_compressed(out / 'histories.npz', t=h.t, x=h.x, tau=h.tau, x_ref=h.x_ref,
                         target=h.target, mode=h.mode, lead=h.lead, x_final=result.x_final,
-                        L=h.L, W=h.W, track_slots=h.track_slots, **extra)
+                        L=h.L, W=h.W, track_slots=h.track_slots, thrust_max=h.thrust_max,
+                        rudder_max=h.rudder_max, **extra)
     n_veh = h.n_vehicles
     cols = ['t', 'target_X', 'target_Y', 'target_psi', 'target_speed']
     for i in range(n_veh):
@@ -286,11 +314,19 @@ def main(argv=None) -> int:
     ap.add_argument('--duration', type=float, default=None, help='sim duration (s)')
     ap.add_argument('--out', default=None,
                     help='output folder (default: runs/<scenario>-runner-<time>)')
+    ap.add_argument('--plant', default=None, metavar='seed|coupled|fossen',
+                    help="vehicle dynamics (vehicle.profile); a plant other than the "
+                         "scenario's brings its own controller and guidance defaults")
+    ap.add_argument('--current', default=None, metavar='SPEED,DIRECTION_DEG',
+                    help='constant ocean current: speed m/s, direction deg the water moves '
+                         'toward (map frame, counter-clockwise from x)')
     args = ap.parse_args(argv)
     try:
         if args.vehicles is not None and args.vehicles < 1:
             raise ScenarioError(f'--vehicles: expected an integer >= 1, found {args.vehicles}')
-        sc = load_scenario(args.scenario, n_vehicles=args.vehicles, duration=args.duration)
+        over = cli_overrides(plant=args.plant, current=args.current)
+        sc = load_scenario(args.scenario, n_vehicles=args.vehicles, duration=args.duration,
+                           overrides=over)
         out = Path(args.out) if args.out else Path('runs') / (
             f'{sc.name}-runner-{time.strftime("%Y%m%d-%H%M%S")}')
         print(f'[run_scenario] {sc.name}: {sc.n_vehicles} vehicles, {sc.n_steps} steps of '

@@ -147,7 +147,8 @@ def test_target_frame_shows_a_lead_off_the_track_that_range_hides():
 def test_formation_errors_of_crafted_offsets():
     hh = _crafted(0.3, -0.7)
     along, cross = target_frame(hh)
-    assert_allclose(along[:, 0], -L, atol=1e-9) and assert_allclose(cross[:, 0], 0.3)
+    assert_allclose(along[:, 0], -L, atol=1e-9)
+    assert_allclose(cross[:, 0], 0.3)
     ea, ec = formation_errors(hh)
     assert_allclose(ea, np.array([[0.0, -0.7, 0.0]] * len(hh.t)), atol=1e-9)
     assert_allclose(ec, np.array([[0.3, 0.0, 0.0]] * len(hh.t)), atol=1e-9)

@@ -82,6 +82,7 @@ from formation_planner.geometry import (
     lookahead_heading,
     lead_reference, search_path_point, slot_reference, target_from_contact,
     wing_reference)
+from formation_planner.guidance import ILOS, GuidanceConfig, validate_guidance
 from formation_planner.modes import MODES, SEARCH, TRACK, ModeMachine
 
 __all__ = [
@@ -193,6 +194,10 @@ class PlannerConfig:
         :func:`~formation_planner.formation.assign_slots`) or ``'nearest'``
         (:func:`~formation_planner.formation.reform_slots`).  Identical while every
         vehicle is alive.
+    guidance : GuidanceConfig
+        Heading law in a current (:mod:`formation_planner.guidance`): ``'lookahead'``
+        (default, the headings above) or ``'ilos'`` (integral LOS: the aim points of the
+        lead and of the look-ahead law shifted across their paths by the integral).
     """
 
     n_vehicles: int = 3
@@ -213,6 +218,7 @@ class PlannerConfig:
     stale_timeout: float = math.inf
     slot_policy: str = 'index'
     u_max: float = math.inf
+    guidance: GuidanceConfig = field(default_factory=GuidanceConfig)
 
     def __post_init__(self):
         n = self.n_vehicles
@@ -266,6 +272,7 @@ def validate_planner(cfg: PlannerConfig) -> PlannerConfig:
             raise ValueError(f'planner.{name}: expected a Formation, found {f!r}')
         f.require(int(n))
     validate_estimator(cfg.estimator)
+    validate_guidance(cfg.guidance)
     return cfg
 
 
@@ -354,6 +361,7 @@ class FormationPlanner:
         self._kalman = cfg.estimator.method == 'kalman'
         self._status: dict[int, str] = {}       # peer -> 'fresh' | 'stale' | 'lost'
         self._slot_cache: dict = {}
+        self._guide = ILOS(cfg.guidance)
 
     @property
     def mode(self) -> str:
@@ -486,7 +494,8 @@ class FormationPlanner:
         if mode == TRACK and target_t is None and not self._waiting:
             events.append('track mode without a target estimate: search reference kept')
         self._waiting = mode == TRACK and target_t is None
-        x_ref = self._reference(t, xs, target_t if use_track else None, anchor, offset)
+        x_ref = self._reference(t, xs, target_t if use_track else None, anchor, offset,
+                                lead, slot)
         broadcast = PeerMessage(self.index, t, xs, mode, best)          # 6
         return PlannerOutput(t, x_ref, mode, broadcast, lead, target_t, events, slot,
                              tuple(alive), ages, stale, offset)
@@ -571,14 +580,20 @@ class FormationPlanner:
             self._anchor_fallback = fallback
         return anchor
 
-    def _reference(self, t: float, xs: np.ndarray, target_t, anchor, offset) -> np.ndarray:
-        """``x_ref``: track (8.1)-(8.9) when ``target_t`` is given, else the search slot."""
+    def _reference(self, t: float, xs: np.ndarray, target_t, anchor, offset, lead: int,
+                   slot: int) -> np.ndarray:
+        """``x_ref``: track (8.1)-(8.9) when ``target_t`` is given, else the search slot.
+
+        ``(use_track, lead, slot)`` keys the ILOS integral of each path."""
         cfg = self.cfg
         X, Y = float(xs[3]), float(xs[4])
-        if target_t is not None:
+        use_track = target_t is not None
+        if use_track:
             u_ref = self._track_speed(target_t)
             if anchor is None:
-                xr, yr, pr = lead_reference(target_t.x, target_t.y, X, Y, cfg.L)
+                xa, ya = self._guide.aim(t, (True, lead, slot), X, Y, target_t.x, target_t.y,
+                                         target_t.heading, cfg.L)     # ILOS: the target's track
+                xr, yr, pr = lead_reference(xa, ya, X, Y, cfg.L)
             else:
                 xr, yr, pr = wing_reference(anchor[0], anchor[1], target_t.x, target_t.y,
                                             target_t.heading, offset[0], offset[1])
@@ -598,7 +613,9 @@ class FormationPlanner:
             else:
                 xr, yr = slot_reference(anchor[0], anchor[1], pr, offset[0], offset[1])
         if cfg.lookahead > 0.0:
-            pr = lookahead_heading(X, Y, xr, yr, heading, cfg.lookahead, default=pr)
+            xa, ya = (xr, yr) if use_track and anchor is None else self._guide.aim(
+                t, (use_track, lead, slot), X, Y, xr, yr, heading, cfg.lookahead)   # ILOS
+            pr = lookahead_heading(X, Y, xa, ya, heading, cfg.lookahead, default=pr)
         return np.array([u_ref, 0.0, 0.0, xr, yr, wrap_scalar(pr)])
 
     def _track_speed(self, target_t) -> float:
