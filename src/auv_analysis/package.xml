@@ -10,12 +10,12 @@
   <!-- bags: BagReader, and the std_msgs/String reader -->
   <exec_depend>auv_bag</exec_depend>
   <!-- the graph's codecs and find_config (auv_analysis/_codecs.py; moving to auv_common) -->
-  <exec_depend>auv_dynamics_sim</exec_depend>
   <!-- the acoustic packet codec and the formation slots -->
   <exec_depend>formation_planner</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
+  <exec_depend>auv_common</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
   <!-- The tests take their reference histories from the monolithic runner (auv_bringup) and
@@ -27,6 +27,9 @@
   <test_depend>std_msgs</test_depend>
   <test_depend>rosgraph_msgs</test_depend>
 
+  <test_depend>auv_bringup</test_depend>
+  <test_depend>builtin_interfaces</test_depend>
+  <test_depend>target_sim</test_depend>
   <export>
     <build_type>ament_python</build_type>
   </export>

@@ -9,7 +9,6 @@
 
   <!-- ParamSpec / validate_flat / declare_specs / raw_stamp_ns, through auv_bag/_compat.py
        (moving to auv_common) -->
-  <exec_depend>auv_dynamics_sim</exec_depend>
   <exec_depend>rclpy</exec_depend>
   <exec_depend>rcl_interfaces</exec_depend>
   <exec_depend>std_msgs</exec_depend>
@@ -21,6 +20,9 @@
   <exec_depend>python3-yaml</exec_depend>
   <!-- mcap: pip only (requirements.txt: mcap, with zstandard and lz4 for chunk compression);
        no rosdep key, so it is not declared as an exec_depend -->
+  <exec_depend>auv_common</exec_depend>
+  <exec_depend>mcap-ros2-support</exec_depend>
+  <exec_depend>python3-mcap</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
   <!-- pip: rosbags and mcap-ros2-support, the independent readers of the tests -->
@@ -29,6 +31,9 @@
   <test_depend>geometry_msgs</test_depend>
   <test_depend>diagnostic_msgs</test_depend>
 
+  <test_depend>builtin_interfaces</test_depend>
+  <test_depend>python3-rosbags-pip</test_depend>
+  <test_depend>python3-zstandard</test_depend>
   <export>
     <build_type>ament_python</build_type>
   </export>

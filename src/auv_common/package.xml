@@ -13,6 +13,7 @@
   <exec_depend>std_msgs</exec_depend>
   <exec_depend>diagnostic_msgs</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>ament_index_python</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
   <test_depend>auv_interfaces</test_depend>
@@ -20,6 +21,7 @@
   <!-- the acoustic codec tests also read the bag schema text of the bag package; not
        declared, so that the bag package can depend on auv_common without a cycle -->
 
+  <test_depend>python3-rosbags-pip</test_depend>
   <export>
     <build_type>ament_python</build_type>
   </export>

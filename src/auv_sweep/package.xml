@@ -21,6 +21,9 @@
   <exec_depend>python3-dask</exec_depend>
   <exec_depend>python3-distributed</exec_depend>
   <exec_depend>python3-tqdm</exec_depend>
+  <exec_depend>auv_analysis</exec_depend>
+  <exec_depend>auv_bag</exec_depend>
+  <exec_depend>auv_common</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
 

@@ -8,8 +8,7 @@ import numpy as np
 from numpy.testing import assert_allclose
 import pytest
 
-from formation_planner.estimator import Contact
-from formation_planner.geometry import target_from_contact
+from auv_common.core.frames import Contact, target_from_contact
 from target_sim.sonar import SonarConfig, SonarModel, validate_sonar
 
 D = math.radians
