@@ -18,6 +18,9 @@ dependency.
 from __future__ import annotations
 
 import ast
+import os
+import shutil
+import subprocess
 import sys
 import xml.etree.ElementTree as ET
 from pathlib import Path
@@ -66,6 +69,11 @@ RUNTIME_ONLY = {
     ('auv_cli', 'auv_bringup'): 'auv run-scenario ... import it by name (importlib)',
     **{('auv_sweep', p): 'its sources enter every case key (backends.CODE_PACKAGES)'
        for p in ('auv_dynamics_sim', 'auv_lq_controller', 'formation_planner', 'target_sim')},
+}
+# test code that imports a package above its own: declaring it would make a cycle that colcon
+# cannot order (test_depend counts), so it is allowed here, by name and reason, instead
+TEST_ONLY_UPWARD = {
+    ('auv_analysis', 'auv_bringup'): 'the reference histories come from the runner',
 }
 
 
@@ -124,7 +132,8 @@ def _missing(pkg: Path) -> list[str]:
                     problems.append(f'{f.relative_to(pkg.parent)}: imports {mod!r}, which has no '
                                     f'rosdep key in test_package_deps.KEYS')
                     continue
-                if key not in have:
+                if key not in have and (
+                        kind == 'exec_depend' or (pkg.name, key) not in TEST_ONLY_UPWARD):
                     problems.append(f'{pkg.name}/package.xml: expected <{kind}>{key}</{kind}> '
                                     f'(imported by {f.relative_to(pkg)}), found none')
     return sorted(set(problems))
@@ -175,3 +184,23 @@ def test_keys_rosdep_lacks_are_defined_in_the_repository():
     assert set(rules) >= LOCAL_KEYS
     for key in LOCAL_KEYS:
         assert rules[key]['ubuntu']['pip']['packages'], key
+
+
+def test_colcon_can_order_the_workspace():
+    """Every dependency kind counts for colcon's order (test_depend too): a cycle stops
+    ``colcon build`` on a fresh clone before anything is built, so it is checked with the
+    real colcon, not with a copy of its rules."""
+    colcon = shutil.which('colcon') or str(Path(sys.executable).parent / 'colcon')
+    out = subprocess.run([colcon, 'list', '--topological-order', '--names-only',
+                          '--base-paths', str(SRC)],
+                         capture_output=True, text=True, cwd=WS, timeout=120,
+                         env={**os.environ, 'COLCON_LOG_PATH': os.devnull})
+    assert out.returncode == 0, out.stderr.strip()
+    assert sorted(out.stdout.split()) == sorted(p.name for p in PACKAGES)
+
+
+def test_upward_test_imports_are_not_declared():
+    """An allowed upward test import is not also declared (that is the cycle itself)."""
+    for (pkg, dep), why in TEST_ONLY_UPWARD.items():
+        _, test = _declared(SRC / pkg)
+        assert dep not in test, f'{pkg}/package.xml declares {dep} ({why}): a colcon cycle'

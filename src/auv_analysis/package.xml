@@ -27,7 +27,6 @@
   <test_depend>std_msgs</test_depend>
   <test_depend>rosgraph_msgs</test_depend>
 
-  <test_depend>auv_bringup</test_depend>
   <test_depend>builtin_interfaces</test_depend>
   <test_depend>target_sim</test_depend>
   <export>
