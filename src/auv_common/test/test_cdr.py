@@ -1,4 +1,5 @@
-"""auv_common.core.cdr: the generic XCDR1 writer and reader (pure, no ROS).
+"""
+auv_common.core.cdr: the generic XCDR1 writer and reader (pure, no ROS).
 
 Byte layouts are checked by hand here; that they are the layouts rclpy / Fast DDS use is
 checked with real messages in test_acoustic_ros.py.
@@ -7,9 +8,8 @@ checked with real messages in test_acoustic_ros.py.
 import random
 import struct
 
+from auv_common.core.cdr import CdrError, ENCAPSULATION, Reader, Record, Writer
 import pytest
-
-from auv_common.core.cdr import ENCAPSULATION, CdrError, Reader, Record, Writer
 
 
 def body(w: Writer) -> bytes:

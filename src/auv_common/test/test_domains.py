@@ -5,8 +5,8 @@ import sys
 
 from auv_common.core import domains
 
-PROBE = 'import sys; from auv_common.core import domains; c = domains.try_claim(int(sys.argv[1])); ' \
-        'print("free" if c else "held")'
+PROBE = ('import sys; from auv_common.core import domains; '
+         'c = domains.try_claim(int(sys.argv[1])); print("free" if c else "held")')
 
 
 def probe(dom: int) -> str:

@@ -1,4 +1,5 @@
-r"""Ocean current field of a run: constant, or a slowly varying bounded random walk (no ROS).
+r"""
+Ocean current field of a run: constant, or a slowly varying bounded random walk (no ROS).
 
 The current is horizontal, spatially uniform and irrotational, given in the ``map`` frame
 as ``(Vx, Vy)`` m/s = ``V (cos beta, sin beta)``: speed ``V`` and the direction ``beta``
@@ -51,7 +52,8 @@ _BLOCK = 1024              # samples per generator block
 
 @dataclass(frozen=True)
 class CurrentConfig:
-    """Configuration of the ocean current (SI; angles in rad).
+    """
+    Configuration of the ocean current (SI; angles in rad).
 
     Attributes
     ----------
@@ -79,6 +81,7 @@ class CurrentConfig:
         Seed of the walk's counter-based generator (>= 0).
     dt : float
         s, the run's step (``t_k = k dt``, > 0).
+
     """
 
     model: str = 'constant'
@@ -105,7 +108,7 @@ class CurrentConfig:
 
     @property
     def still(self) -> bool:
-        """True when there is no water motion at all (a constant current of speed 0)."""
+        """Return True when there is no water motion at all (a constant current of speed 0)."""
         return self.model == 'constant' and self.speed == 0.0
 
 
@@ -122,12 +125,14 @@ def _number(name: str, v, lo: float | None = None, strict: bool = False,
 
 
 def validate_current(cfg: CurrentConfig) -> CurrentConfig:
-    """Check a :class:`CurrentConfig`; raise a one-line ``ValueError`` naming the field.
+    """
+    Check a :class:`CurrentConfig`; raise a one-line ``ValueError`` naming the field.
 
     Returns
     -------
     CurrentConfig
         ``cfg`` itself.
+
     """
     if cfg.model not in MODELS:
         raise ValueError(f'current.model: expected one of {list(MODELS)}, found {cfg.model!r}')
@@ -168,12 +173,14 @@ def validate_current(cfg: CurrentConfig) -> CurrentConfig:
 
 
 class CurrentField:
-    """The current of a run as a function of the step.
+    """
+    The current of a run as a function of the step.
 
     Parameters
     ----------
     cfg : CurrentConfig
         Validated here.
+
     """
 
     def __init__(self, cfg: CurrentConfig) -> None:
@@ -242,7 +249,8 @@ class CurrentField:
         return float(val[0]), float(val[1])
 
     def current_at(self, k: int, t: float | None = None) -> tuple[float, float]:
-        """``(Vx, Vy)`` m/s in the map frame at step ``k``, held over ``[t_k, t_{k+1})``.
+        """
+        ``(Vx, Vy)`` m/s in the map frame at step ``k``, held over ``[t_k, t_{k+1})``.
 
         Parameters
         ----------
@@ -256,6 +264,7 @@ class CurrentField:
         -------
         (float, float)
             ``V (cos beta, sin beta)``; ``(0.0, 0.0)`` for still water.
+
         """
         if t is not None and not abs(float(t) - k * self.cfg.dt) <= 1e-6:
             raise ValueError(f'CurrentField.current_at: t: expected k dt = '

@@ -1,4 +1,5 @@
-r"""REMUS 100 horizontal-plane (surge, sway, yaw) model after Fossen, with ocean current.
+r"""
+REMUS 100 horizontal-plane (surge, sway, yaw) model after Fossen, with ocean current.
 
 Profile ``'fossen'`` of :mod:`auv_dynamics_sim.model` (``load_params(profile='fossen')``,
 ``derivatives`` and ``rk4_step`` dispatch here).  Pure module: ``math``, ``numpy`` and
@@ -102,9 +103,8 @@ import numbers
 from pathlib import Path
 from typing import Any, Mapping, Sequence
 
-import numpy as np
-
 from auv_common.core.util import find_config
+import numpy as np
 
 PROFILE = 'fossen'
 N_STATES = 8
@@ -124,7 +124,8 @@ _HOERNER_CD = (1.9661, 1.9657, 1.8976, 1.7872, 1.5837, 1.2786, 1.2108, 1.0836, 0
 
 
 def hoerner_cd2d(B: float, T: float) -> float:
-    """2-D Hoerner cross-flow drag coefficient for beam B and draft T (m), clamped ends.
+    """
+    2-D Hoerner cross-flow drag coefficient for beam B and draft T (m), clamped ends.
 
     Linear interpolation of the digitised curve (as ``numpy.interp`` in PVS gnc.Hoerner).
     For the REMUS (B = T = 0.19 m, B/2T = 0.5) it gives 1.1977.
@@ -137,7 +138,8 @@ def hoerner_cd2d(B: float, T: float) -> float:
 
 @dataclass(frozen=True)
 class FossenParams:
-    """Constants of the 3-DOF Fossen REMUS 100 model (SI), with derived quantities.
+    """
+    Constants of the 3-DOF Fossen REMUS 100 model (SI), with derived quantities.
 
     Defaults are PVS's (see :data:`CHOICES` for where MSS differs and why).  Every field
     carries unit and source.  :func:`load_fossen` builds an instance from
@@ -149,27 +151,27 @@ class FossenParams:
     L: float = 1.6                 # m, length (PVS l.110; MSS L_auv l.131)
     diam: float = 0.19             # m, hull diameter (PVS l.111; MSS D_auv l.132)
     spheroid_scale: float = 1.0    # 1, a = s L/2, b = s diam/2 (PVS l.139-140: 1 -> m = 31.03 kg;
-                                   #    MSS l.134-135: 1.0096 -> m = 31.9 kg)
+    #                                   MSS l.134-135: 1.0096 -> m = 31.9 kg)
     x_g: float = 0.0               # m, CG ahead of the CO (PVS r_bg[0] l.141; MSS r_bG(1) l.137)
     MA26: float = 0.0              # kg*m, sway-yaw added mass (= -Y_rdot = -N_vdot); 0 for a
-                                   #    spheroid about its centre (PVS l.178, MSS imlay61.m)
+    #                                   spheroid about its centre (PVS l.178, MSS imlay61.m)
     # --- hull resistance and damping
     Cd_axial: float = 0.42         # 1, axial drag coefficient on pi b^2 (Allen et al. 2000;
-                                   #    PVS l.147; MSS l.143)
+    #                                   PVS l.147; MSS l.143)
     S_ratio: float = 0.7           # 1, planform S = S_ratio L diam (PVS l.138; MSS l.133)
     e_oswald: float = 0.7          # 1, Oswald number (gnc.forceLiftDrag l.307; surge_drag 'pvs'
-                                   #    only, reverse flow alpha = pi)
+    #                                   only, reverse flow alpha = pi)
     surge_drag: str = 'smooth'     # 'smooth': -q S C_D0 U_r u_r; 'pvs': PVS exact (see module doc)
     T_surge: float = 20.0          # s, linear damping time constant (PVS l.203; MSS T1 l.192)
     T_sway: float = 20.0           # s, (PVS l.204; MSS T2 l.193)
     T_yaw: float = 1.0             # s, (PVS l.208; MSS T6 l.196)
     damping_decay: float = 3.0     # s/m, D11, D22 scaled by exp(-3 U_r) (PVS l.349-350; MSS
-                                   #    l.215-216 scales D11 only, by U_g)
+    #                                   l.215-216 scales D11 only, by U_g)
     Cd_2D: float = 1.1977288343558283  # 1, Hoerner(diam, diam) (PVS gnc.crossFlowDrag l.216;
-                                   #    MSS since 2025-06 uses a DNV cylinder curve, PR #75)
+    #                                   MSS since 2025-06 uses a DNV cylinder curve, PR #75)
     n_strips: int = 20             # 1, dx = L/n_strips, n_strips+1 points (gnc.py l.213-222)
     ca_horizontal: bool = False    # include horizontal C_A terms (PVS l.331-334 and MSS l.206-207
-                                   #    zero them)
+    #                                   zero them)
     # --- rudder (tail fins)
     S_fin: float = 6.65e-03        # m^2, one fin's planform area (PVS l.190; Prestero 2001)
     n_rudder_fins: int = 2         # 1, A_r = n S_fin (PVS A_r = 2 S_fin l.194; torpedo.py: 2 fins)
@@ -189,13 +191,13 @@ class FossenParams:
     n_max_rpm: float = 1525.0      # rpm, max shaft speed (PVS nMax l.127; MSS n_max l.110)
     n_min_rpm: float = 0.0         # rpm, min commanded speed (thesis clamps thrust >= 0)
     T_n: float = 1.0               # s, shaft speed time constant (PVS l.129, 1.0 since 2025-01;
-                                   #    0.1 before, PVS issue #17)
+    #                                   0.1 before, PVS issue #17)
     thrust_inversion: str = 'advance'  # thrust -> rpm: 'advance' (current J) or 'bollard' (J = 0)
     advance_speed: str = 'relative'    # V_a from U_r ('relative', PVS PR #23) or ground U
-                                       #    ('ground': PVS c717e07, MSS remus100.m l.150)
+    #                                       ('ground': PVS c717e07, MSS remus100.m l.150)
     U_max: float = 2.5             # m/s, rated speed: the planners' speed limit (PVS and MSS
-                                   #    docstrings: "max speed 2.5 m/s at 1525 rpm"; the model's
-                                   #    top speed at 1525 rpm is 2.554 m/s)
+    #                                   docstrings: "max speed 2.5 m/s at 1525 rpm"; the model's
+    #                                   top speed at 1525 rpm is 2.554 m/s)
 
     # --- derived (computed in __post_init__)
     a: float = field(init=False)        # m, spheroid semi-axis s L/2
@@ -216,7 +218,7 @@ class FossenParams:
     rudder_max: float = field(init=False)  # rad
     thrust_max_bollard: float = field(init=False)  # N, (1-t) X_prop at n_max, U = 0
     thrust_max: float = field(init=False)  # N, = thrust_max_bollard: the thrust clamp of
-                                           #    generic users (the plant saturates the rpm)
+    #                                           generic users (the plant saturates the rpm)
     n_states: int = field(init=False)   # 8
     profile: str = field(init=False)    # 'fossen'
     _c: tuple = field(init=False, repr=False, compare=False)  # constants of the hot path
@@ -367,12 +369,17 @@ def _validate_values(values: Mapping[str, Any], where: str) -> None:
 
 
 def default_config_path() -> Path:
-    """The shipped ``config/remus100_fossen.yaml`` (:func:`auv_common.core.util.find_config`)."""
+    """
+    Return the shipped ``config/remus100_fossen.yaml``.
+
+    Found with :func:`auv_common.core.util.find_config`.
+    """
     return find_config(CONFIG_NAME, 'auv_dynamics_sim')
 
 
 def load_fossen(path: str | Path | None = None) -> FossenParams:
-    """Read, validate and build :class:`FossenParams` from a YAML file.
+    """
+    Read, validate and build :class:`FossenParams` from a YAML file.
 
     Parameters
     ----------
@@ -388,6 +395,7 @@ def load_fossen(path: str | Path | None = None) -> FossenParams:
         One line naming the file, the key, the expected and the found value (missing or
         unknown key, wrong type, non-physical value, unknown option).
     FileNotFoundError
+
     """
     import yaml  # lazy: the dynamics themselves need only math and numpy
 
@@ -463,7 +471,8 @@ def _as_floats(a: Any, n: int, name: str) -> list:
 # model terms (Python floats; c = params._c)
 
 def _crossflow(vr: float, r: float, c: tuple) -> tuple:
-    """(sum |w|w, sum x|w|w) over the strip points, w = v_r + x_i r, in O(1).
+    """
+    (sum |w|w, sum x|w|w) over the strip points, w = v_r + x_i r, in O(1).
 
     Exact (up to rounding) equivalent of gnc.crossFlowDrag's loop: the sign of w is
     monotone in i, so the points split into one negative and one positive block whose
@@ -614,7 +623,8 @@ def _sat_tau(tau: Any, c: tuple) -> tuple:
 
 def derivatives(x: Sequence[float], tau: Sequence[float], params: FossenParams,
                 current: Sequence[float] | None = None) -> np.ndarray:
-    """State derivative of the 8-state Fossen REMUS 100 model.
+    """
+    State derivative of the 8-state Fossen REMUS 100 model.
 
     Parameters
     ----------
@@ -625,6 +635,7 @@ def derivatives(x: Sequence[float], tau: Sequence[float], params: FossenParams,
         ``[thrust N, rudder rad]`` commands: thrust clamped at >= 0 and turned into an rpm
         command (clamped to the shaft limits), rudder clamped to ``+-rudder_max``.
     params : FossenParams
+        The vehicle model (:func:`load_fossen`).
     current : array_like, shape (2,), optional
         ``(Vx, Vy)`` m/s, map frame, direction the water moves to.  None or (0, 0): no
         current (identical code path, bit-identical results).
@@ -637,6 +648,7 @@ def derivatives(x: Sequence[float], tau: Sequence[float], params: FossenParams,
     ------
     ValueError
         Wrong shape or non-finite ``x``, ``tau`` or ``current`` (the message names it).
+
     """
     c = params._c
     u, v, r, _, _, psi, dl, n = _as_floats(x, N_STATES, 'x')
@@ -685,7 +697,8 @@ def _check_step(dt: Any, substeps: Any) -> None:
 
 def rk4_step(x: Sequence[float], tau: Sequence[float], dt: float, params: FossenParams,
              substeps: int = 1, current: Sequence[float] | None = None) -> np.ndarray:
-    """Advance the 8-state model by ``dt`` with classical RK4.
+    """
+    Advance the 8-state model by ``dt`` with classical RK4.
 
     ``tau`` and ``current`` are held over the step (zero-order hold); each of the
     ``substeps`` sub-steps of ``h = dt/substeps`` is one RK4 step.  The rpm command is
@@ -696,6 +709,7 @@ def rk4_step(x: Sequence[float], tau: Sequence[float], dt: float, params: Fossen
     Returns
     -------
     numpy.ndarray, shape (8,)
+
     """
     _check_step(dt, substeps)
     c = params._c
@@ -708,7 +722,8 @@ def rk4_step(x: Sequence[float], tau: Sequence[float], dt: float, params: Fossen
 def rk4_step_rpm(x: Sequence[float], rpm: float, rudder: float, dt: float,
                  params: FossenParams, substeps: int = 1,
                  current: Sequence[float] | None = None) -> np.ndarray:
-    """As :func:`rk4_step` but with an rpm command instead of a thrust command.
+    """
+    As :func:`rk4_step` but with an rpm command instead of a thrust command.
 
     For validation against PVS/MSS, whose input is the shaft speed.  ``rpm`` is clamped
     to ``[n_min_rpm, n_max_rpm]``, ``rudder`` to ``+-rudder_max``.
@@ -729,8 +744,11 @@ def rk4_step_rpm(x: Sequence[float], rpm: float, rudder: float, dt: float,
 # propeller helpers
 
 def thrust_at(n_rpm: float, U_a: float, params: FossenParams) -> float:
-    """Effective thrust ``(1 - t) X_prop`` (N) at shaft speed ``n_rpm`` and advance base
-    speed ``U_a`` (m/s, the speed V_a = 0.944 U_a is computed from)."""
+    """
+    Return the effective thrust ``(1 - t) X_prop`` (N) at shaft speed ``n_rpm``.
+
+    ``U_a`` is the advance base speed (m/s, the speed V_a = 0.944 U_a is computed from).
+    """
     return _thrust(float(n_rpm), float(U_a), params._c)
 
 
@@ -740,8 +758,12 @@ def rpm_for_thrust(thrust: float, U_a: float, params: FossenParams) -> float:
 
 
 def drag_thrust(u_r: float, params: FossenParams) -> float:
-    """Thrust (N) that holds a steady straight run at relative surge speed ``u_r`` (m/s):
-    the hull resistance plus the (vanishing) linear surge damping; the LQ feed-forward."""
+    """
+    Return the thrust (N) that holds a steady straight run at relative surge speed ``u_r``.
+
+    ``u_r`` in m/s.  The hull resistance plus the (vanishing) linear surge damping; the LQ
+    feed-forward.
+    """
     c = params._c
     u = float(u_r)
     return -_forces(u, 0.0, 0.0, 0.0, abs(u), c)[0]
@@ -753,21 +775,26 @@ def max_thrust(U_a: float, params: FossenParams) -> float:
 
 
 def rated_thrust(params: FossenParams) -> float:
-    """Thrust (N) that holds the rated speed ``U_max`` through the water:
+    """
+    Return the thrust (N) that holds the rated speed ``U_max`` through the water.
+
     ``drag_thrust(U_max)`` (38.18 N at 2.5 m/s).  A thrust command never above it keeps
     the vehicle at or below ``U_max`` relative to the water; it is below ``max_thrust(u)``
-    for every ``u <= U_max``, so the propeller can always deliver it."""
+    for every ``u <= U_max``, so the propeller can always deliver it.
+    """
     return drag_thrust(params.U_max, params)
 
 
 def full_state(x6: Sequence[float], params: FossenParams) -> np.ndarray:
-    """The 8-state of a vehicle in a steady straight run at the state ``x6``.
+    """
+    Return the 8-state of a vehicle in a steady straight run at the state ``x6``.
 
     Parameters
     ----------
     x6 : array_like, shape (6,) or (8,)
         ``[u, v, r, X, Y, psi]`` (an 8-vector is returned as a float copy).
     params : FossenParams
+        The vehicle model (:func:`load_fossen`).
 
     Returns
     -------
@@ -775,6 +802,7 @@ def full_state(x6: Sequence[float], params: FossenParams) -> np.ndarray:
         ``[u, v, r, X, Y, psi, 0, n0]``: rudder at 0 and the shaft at the rpm that delivers
         the drag thrust at ``u`` (``rpm_for_thrust(drag_thrust(u), u)``), so a vehicle that
         starts at speed does not first brake while the shaft spins up (T_n = 1 s).
+
     """
     xs = np.array(x6, dtype=float).reshape(-1)
     if xs.shape == (N_STATES,):
@@ -792,7 +820,8 @@ def full_state(x6: Sequence[float], params: FossenParams) -> np.ndarray:
 def rigid_derivatives(x6: Sequence[float], thrust: float, rudder: float,
                       params: FossenParams,
                       current: Sequence[float] | None = None) -> np.ndarray:
-    """Derivative of ``[u, v, r, X, Y, psi]`` with ideal actuators (for the LQ design).
+    """
+    Return the derivative of ``[u, v, r, X, Y, psi]`` with ideal actuators (for the LQ design).
 
     The rudder angle equals ``rudder`` (not clamped: the linearisation point may be
     anywhere) and the propeller delivers exactly ``thrust`` (N).  This is the model
@@ -815,8 +844,12 @@ def rigid_derivatives(x6: Sequence[float], thrust: float, rudder: float,
 
 
 def _dforces(ur: float, vr: float, r: float, d: float, c: tuple) -> np.ndarray:
-    """3x3 Jacobian of (fx, fy, fn) of :func:`_forces` w.r.t. (u_r, v_r, r); and the
-    rudder column (3,) -- returned as a (3, 4) array."""
+    """
+    Return the Jacobian of :func:`_forces` and its rudder column as a (3, 4) array.
+
+    The 3x3 Jacobian of (fx, fy, fn) of :func:`_forces` w.r.t. (u_r, v_r, r); and the
+    rudder column (3,).
+    """
     m, xg = c[0], c[1]
     U = math.sqrt(ur * ur + vr * vr)
     kf = c[23]
@@ -903,7 +936,8 @@ def _abs_sums(vr: float, r: float, c: tuple) -> tuple:
 
 def linearize(x: Sequence[float], params: FossenParams,
               current: Sequence[float] | None = None) -> tuple:
-    """Analytic Jacobian of :func:`rigid_derivatives` (ideal actuators).
+    """
+    Analytic Jacobian of :func:`rigid_derivatives` (ideal actuators).
 
     Parameters
     ----------
@@ -912,7 +946,9 @@ def linearize(x: Sequence[float], params: FossenParams,
         point is ``x[6]`` (0 for a 6-vector).  The thrust of the point does not matter:
         it enters additively.
     params : FossenParams
+        The vehicle model (:func:`load_fossen`).
     current : (Vx, Vy), optional
+        Ocean current, m/s, map frame (as in :func:`derivatives`); None: no current.
 
     Returns
     -------
@@ -923,6 +959,7 @@ def linearize(x: Sequence[float], params: FossenParams,
 
     Actuators are ideal (thrust and rudder act instantly); the rudder lag T_delta = 0.1 s
     and shaft lag T_n = 1 s are fast against the sway/yaw and surge modes.
+
     """
     xs = np.asarray(x, dtype=float)
     if xs.shape not in ((6,), (8,)) or not np.all(np.isfinite(xs)):
@@ -987,8 +1024,11 @@ def numerical_jacobian(x: Sequence[float], params: FossenParams,
 def check_linearization(x: Sequence[float], params: FossenParams,
                         current: Sequence[float] | None = None,
                         eps: float = 1e-6) -> float:
-    """Largest absolute difference between :func:`linearize` and
-    :func:`numerical_jacobian` (A and B together), scaled by ``max(1, |entry|)``."""
+    """
+    Return the largest difference between :func:`linearize` and :func:`numerical_jacobian`.
+
+    The largest absolute difference (A and B together), scaled by ``max(1, |entry|)``.
+    """
     A, B = linearize(x, params, current)
     An, Bn = numerical_jacobian(x, params, current, eps)
     ea = np.abs(A - An) / np.maximum(1.0, np.abs(An))

@@ -1,4 +1,5 @@
-r"""REMUS 100 three-degree-of-freedom steering model and its RK4 integrator (no ROS).
+r"""
+REMUS 100 three-degree-of-freedom steering model and its RK4 integrator (no ROS).
 
 State ``x = [u, v, r, X, Y, psi]`` (m/s, m/s, rad/s, m, m, rad), input
 ``tau = [thrust N, rudder rad]``.  The model is the thesis's reduced nonlinear model,
@@ -77,10 +78,9 @@ import numbers
 from pathlib import Path
 from typing import Any, ClassVar, Mapping, Sequence
 
+from auv_common.core.util import find_config
 import numpy as np
 import yaml
-
-from auv_common.core.util import find_config
 
 THESIS_PROFILES = ('seed', 'coupled')
 PROFILES = ('seed', 'coupled', 'fossen')
@@ -98,7 +98,8 @@ _POSITIVE = (
 
 @dataclass(frozen=True)
 class RemusParams:
-    """Constants of the REMUS 100 model (SI units), with the derived model quantities.
+    """
+    Constants of the REMUS 100 model (SI units), with the derived model quantities.
 
     Every field carries its unit and source in the comment next to it.  The defaults are
     the thesis's values; :func:`load_params` builds an instance from
@@ -298,7 +299,8 @@ _STRING = {'profile': THESIS_PROFILES, 'fins': FINS}
 
 
 def _validate_values(values: Mapping[str, Any], where: str) -> None:
-    """Check types and physical ranges of RemusParams values; raise ValueError.
+    """
+    Check types and physical ranges of RemusParams values; raise ValueError.
 
     The message is one line and names ``where`` (file or class), the key, the expected
     and the found value.
@@ -339,7 +341,8 @@ def _validate_values(values: Mapping[str, Any], where: str) -> None:
 
 def load_params(path: str | Path | None = None, profile: str | None = 'seed',
                 fins: str | None = None):
-    """Read, validate and build the vehicle parameters.
+    """
+    Read, validate and build the vehicle parameters.
 
     Parameters
     ----------
@@ -368,6 +371,7 @@ def load_params(path: str | Path | None = None, profile: str | None = 'seed',
         value (non-positive mass, inertia, density ...), unknown profile or fins.
     FileNotFoundError
         When the file does not exist.
+
     """
     if profile == 'fossen':
         from auv_dynamics_sim.fossen import load_fossen
@@ -470,26 +474,30 @@ def _saturate(tau: Any, c: tuple) -> tuple:
 
 
 def saturate(tau: Sequence[float], params: RemusParams) -> np.ndarray:
-    """Clamp an input to the plant limits.
+    """
+    Clamp an input to the plant limits.
 
     Parameters
     ----------
     tau : array_like, shape (2,)
         ``[thrust N, rudder rad]``.
     params : RemusParams
+        The vehicle model (``thrust_max``, ``rudder_max``).
 
     Returns
     -------
     numpy.ndarray, shape (2,)
         thrust in ``[0, thrust_max]`` N (eq 7.29), rudder in ``[-rudder_max, rudder_max]``
         rad (eq 7.30).  A large negative thrust gives 0 N.
+
     """
     return np.array(_saturate(tau, params._coef))
 
 
 def derivatives(x: Sequence[float], tau: Sequence[float], params: RemusParams,
                 current: Sequence[float] | None = None) -> np.ndarray:
-    """State derivative of the REMUS 3-DOF model, eqs (5.18)-(5.23).
+    """
+    State derivative of the REMUS 3-DOF model, eqs (5.18)-(5.23).
 
     Parameters
     ----------
@@ -516,6 +524,7 @@ def derivatives(x: Sequence[float], tau: Sequence[float], params: RemusParams,
     ValueError
         A ``current`` that is not two finite numbers (one line naming it), a wrong-size
         ``x`` or ``tau``.
+
     """
     if current is not None or params.profile == 'fossen':
         return _derivatives_other(x, tau, params, current)
@@ -528,7 +537,8 @@ def derivatives(x: Sequence[float], tau: Sequence[float], params: RemusParams,
 
 def rk4_step(x: Sequence[float], tau: Sequence[float], dt: float, params: RemusParams,
              substeps: int = 1, current: Sequence[float] | None = None) -> np.ndarray:
-    """Advance the state by ``dt`` with classical RK4 (eq 7.33), as ``auvProc.m``.
+    """
+    Advance the state by ``dt`` with classical RK4 (eq 7.33), as ``auvProc.m``.
 
     The input is held constant (zero-order hold) and saturated first.  Each of the
     ``substeps`` sub-steps of length ``h = dt / substeps`` computes
@@ -545,6 +555,7 @@ def rk4_step(x: Sequence[float], tau: Sequence[float], dt: float, params: RemusP
     dt : float
         Step, s (> 0).
     params : RemusParams or FossenParams
+        The vehicle model (:func:`load_params`).
     substeps : int
         Number of RK4 sub-steps (>= 1).
     current : array_like, shape (2,), optional
@@ -555,6 +566,7 @@ def rk4_step(x: Sequence[float], tau: Sequence[float], dt: float, params: RemusP
     -------
     numpy.ndarray, shape (n_states,)
         The state at ``t + dt``; the heading is not wrapped (as in auvProc.m).
+
     """
     if current is not None or params.profile == 'fossen':
         return _rk4_other(x, tau, dt, params, substeps, current)
@@ -605,7 +617,8 @@ def rk4_step(x: Sequence[float], tau: Sequence[float], dt: float, params: RemusP
 # ocean current (relative-velocity form) and the fossen profile
 
 def _with_current(f0):
-    """Relative-velocity version of a thesis right-hand side (non-zero current only).
+    """
+    Relative-velocity version of a thesis right-hand side (non-zero current only).
 
     Every dynamic term of (5.18)-(5.20) sees ``nu_r = nu - nu_c``; ``nu_dot = nu_r_dot +
     [r v_c, -r u_c, 0]``; the kinematics use the absolute ``u, v``.
@@ -646,7 +659,8 @@ def _derivatives_other(x, tau, params, current) -> np.ndarray:
 
 
 def _rk4_other(x, tau, dt, params, substeps, current) -> np.ndarray:
-    """:func:`rk4_step` for the fossen profile or a given ``current``.
+    """
+    :func:`rk4_step` for the fossen profile or a given ``current``.
 
     The stage arithmetic is :func:`rk4_step`'s, in its order, with the relative-velocity
     right-hand side.
@@ -686,19 +700,22 @@ def _rk4_other(x, tau, dt, params, substeps, current) -> np.ndarray:
 
 
 def full_state(x6: Sequence[float], params) -> np.ndarray:
-    """The full state (``params.n_states``) of a vehicle given its first six entries.
+    """
+    Return the full state (``params.n_states``) of a vehicle given its first six entries.
 
     Parameters
     ----------
     x6 : array_like, shape (6,)
         ``[u, v, r, X, Y, psi]`` (e.g. a scenario's initial state).
     params : RemusParams or FossenParams
+        The vehicle model (:func:`load_params`).
 
     Returns
     -------
     numpy.ndarray, shape (n_states,)
         A float copy for the thesis profiles; for fossen the actuator states of a steady
         straight run at ``u`` appended (:func:`auv_dynamics_sim.fossen.full_state`).
+
     """
     if params.n_states == 6:
         xs = np.array(x6, dtype=float).reshape(-1)

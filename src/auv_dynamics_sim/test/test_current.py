@@ -2,22 +2,26 @@
 
 import math
 
+from auv_dynamics_sim.current import CurrentConfig, CurrentField, validate_current
 import numpy as np
 from numpy.testing import assert_allclose
 import pytest
-
-from auv_dynamics_sim.current import CurrentConfig, CurrentField, validate_current
 
 D2R = math.pi / 180.0
 
 
 def _walk(**kw):
-    """SIMremus100's current (MSS): 0.5 m/s toward 30 deg, T = (100, 200) s, sigma =
-    (0.007 (m/s)/sqrt(s), 0.5 deg/sqrt(s)), limits [0.3, 0.8] m/s, [10, 50] deg, h = 1 s."""
-    base = dict(model='random_walk', speed=0.5, direction=30 * D2R, speed_sigma=0.007,
-                direction_sigma=0.5 * D2R, speed_tau=100.0, direction_tau=200.0,
-                speed_limits=(0.3, 0.8), direction_limits=(10 * D2R, 50 * D2R),
-                sample_interval=1.0, seed=3, dt=0.05)
+    """
+    Build SIMremus100's current (MSS), with ``kw`` overriding its settings.
+
+    0.5 m/s toward 30 deg, T = (100, 200) s, sigma = (0.007 (m/s)/sqrt(s),
+    0.5 deg/sqrt(s)), limits [0.3, 0.8] m/s, [10, 50] deg, h = 1 s.
+    """
+    base = {'model': 'random_walk', 'speed': 0.5, 'direction': 30 * D2R,
+            'speed_sigma': 0.007, 'direction_sigma': 0.5 * D2R, 'speed_tau': 100.0,
+            'direction_tau': 200.0, 'speed_limits': (0.3, 0.8),
+            'direction_limits': (10 * D2R, 50 * D2R), 'sample_interval': 1.0, 'seed': 3,
+            'dt': 0.05}
     base.update(kw)
     return CurrentConfig(**base)
 
@@ -32,8 +36,12 @@ def test_constant_current_is_speed_times_direction():
 
 
 def test_first_samples_are_the_exact_gauss_markov_step():
-    """X_1 = mean + e^(-h/T) (X_0 - mean) + sigma sqrt(T/2 (1 - e^(-2h/T))) w_0 with w_0 the
-    seed's first counter-based draw; X_0 = the mean (also the initial value)."""
+    """
+    The first samples are the exact Gauss-Markov step of the seed's draws.
+
+    X_1 = mean + e^(-h/T) (X_0 - mean) + sigma sqrt(T/2 (1 - e^(-2h/T))) w_0 with w_0 the
+    seed's first counter-based draw; X_0 = the mean (also the initial value).
+    """
     f = CurrentField(_walk(speed_limits=None, direction_limits=None))
     w = np.random.default_rng((3, 0xC0FFEE, 0)).standard_normal((1024, 2))
     std = np.array([0.007 * math.sqrt(50.0 * (1 - math.exp(-2 / 100))),
@@ -91,20 +99,20 @@ def test_t_must_match_the_step():
 
 
 @pytest.mark.parametrize('kw, msg', [
-    (dict(model='tidal'), r"current.model: expected one of \['constant', 'random_walk'\], "
-                          r"found 'tidal'"),
-    (dict(speed=-0.1), r'current.speed: expected a finite number >= 0, found -0.1'),
-    (dict(speed=float('nan')), r'current.speed: expected a finite number >= 0, found nan'),
-    (dict(direction=float('inf')), r'current.direction: expected a finite number, found inf'),
-    (dict(speed_tau=0.0), r'current.speed_tau: expected a number > 0, found 0.0'),
-    (dict(sample_interval=0.0), r'current.sample_interval: expected a finite number > 0'),
-    (dict(seed=-1), r'current.seed: expected an integer >= 0, found -1'),
-    (dict(speed_limits=(0.6, 0.8)), r'current.speed_limits: expected min <= speed \(0.5 m/s\) '
-                                    r'<= max, found \(0.6, 0.8\)'),
-    (dict(speed_limits=(-0.1, 0.8)), r'current.speed_limits: expected min >= 0 m/s'),
-    (dict(speed_limits=(0.1,)), r'current.speed_limits: expected \(min, max\) in m/s'),
-    (dict(direction_limits=(-3.0, 1.0)), r'current.direction_limits: expected within '
-                                         r'direction \+- pi'),
+    ({'model': 'tidal'}, r"current.model: expected one of \['constant', 'random_walk'\], "
+                         r"found 'tidal'"),
+    ({'speed': -0.1}, r'current.speed: expected a finite number >= 0, found -0.1'),
+    ({'speed': float('nan')}, r'current.speed: expected a finite number >= 0, found nan'),
+    ({'direction': float('inf')}, r'current.direction: expected a finite number, found inf'),
+    ({'speed_tau': 0.0}, r'current.speed_tau: expected a number > 0, found 0.0'),
+    ({'sample_interval': 0.0}, r'current.sample_interval: expected a finite number > 0'),
+    ({'seed': -1}, r'current.seed: expected an integer >= 0, found -1'),
+    ({'speed_limits': (0.6, 0.8)}, r'current.speed_limits: expected min <= speed \(0.5 m/s\) '
+                                   r'<= max, found \(0.6, 0.8\)'),
+    ({'speed_limits': (-0.1, 0.8)}, r'current.speed_limits: expected min >= 0 m/s'),
+    ({'speed_limits': (0.1,)}, r'current.speed_limits: expected \(min, max\) in m/s'),
+    ({'direction_limits': (-3.0, 1.0)}, r'current.direction_limits: expected within '
+                                        r'direction \+- pi'),
 ])
 def test_bad_configs_are_rejected_with_one_line(kw, msg):
     with pytest.raises(ValueError, match=msg) as ei:
@@ -130,7 +138,7 @@ def test_dynamics_node_parameters_build_the_same_field():
     assert a.current_at(12_345) == b.current_at(12_345)
     still = P.build_current({'index': 0}, 'x')
     assert still.still and CurrentField(still).current_at(3) == (0.0, 0.0)
-    with pytest.raises(ValueError, match=r"^/auv0/dynamics_sim: parameter current_model: "
+    with pytest.raises(ValueError, match=r'^/auv0/dynamics_sim: parameter current_model: '
                                          r"expected one of 'constant', 'random_walk'"):
         P.build_current({'index': 0, 'current_model': 'tidal'}, '/auv0/dynamics_sim')
 

@@ -1,4 +1,5 @@
-"""Ocean current in auv_dynamics_sim.model: every profile, relative-velocity form (no ROS).
+"""
+Ocean current in auv_dynamics_sim.model: every profile, relative-velocity form (no ROS).
 
 * ``current`` None or (0, 0) gives today's numbers bit for bit: compared with a frozen copy of
   the seed/coupled arithmetic of ``model.py`` before the current existed (below, ``_ref_*``,
@@ -14,11 +15,10 @@ from __future__ import annotations
 
 import math
 
+from auv_dynamics_sim import fossen, model
 import numpy as np
 from numpy.testing import assert_allclose
 import pytest
-
-from auv_dynamics_sim import fossen, model
 
 CUR = (0.4, -0.25)
 PROFILES = ('seed', 'coupled', 'fossen')
@@ -205,9 +205,13 @@ def test_drifting_vehicle_moves_exactly_with_the_water(params):
 
 
 def test_spinning_in_the_water_only_turns_the_body_frame_current(params):
-    """r != 0 and nu = nu_c: relative to the water the hull only spins, so it feels the
+    """
+    Spinning with the water: the hull feels a spin in still water plus the turning current.
+
+    r != 0 and nu = nu_c: relative to the water the hull only spins, so it feels the
     forces of a hull spinning on the spot in still water, and nu_dot adds the turning
-    body-frame current [r v_c, -r u_c]."""
+    body-frame current [r v_c, -r u_c].
+    """
     psi, r = 0.7, 0.3
     uc, vc = _nu_c(psi)
     x = _still(params, psi, r)
@@ -243,9 +247,13 @@ def test_relative_form_of_the_thesis_profiles(profile):
 
 
 def test_a_cross_current_carries_a_straight_running_vehicle_sideways(params):
-    """Heading 0 at 1.5 m/s through the water, a 0.3 m/s current toward +Y: over ground the
+    """
+    A cross current carries a straight-running vehicle sideways at the current's speed.
+
+    Heading 0 at 1.5 m/s through the water, a 0.3 m/s current toward +Y: over ground the
     vehicle moves at (1.5, 0.3) m/s once the transient is over; the thesis profiles and
-    fossen alike (their steady speed for the thrust differs, the drift does not)."""
+    fossen alike (their steady speed for the thrust differs, the drift does not).
+    """
     x = model.full_state([1.5, 0.0, 0.0, 0.0, 0.0, 0.0], params)
     x[1] = 0.3
     thrust = 1.62 * 1.5 ** 2 if params.n_states == 6 else fossen.drag_thrust(1.5, params)

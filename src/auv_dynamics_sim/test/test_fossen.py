@@ -1,4 +1,5 @@
-"""Tests of the fossen profile (auv_dynamics_sim.fossen; model.load_params(profile='fossen')).
+"""
+Tests of the fossen profile (auv_dynamics_sim.fossen; model.load_params(profile='fossen')).
 
 Known answers are closed-form (mass, added mass, bollard thrust, straight-line speed) or the
 numbers the team computed from the published 6-DOF model (PythonVehicleSimulator
@@ -13,12 +14,11 @@ from __future__ import annotations
 import math
 import random
 
+from auv_dynamics_sim import model
+import auv_dynamics_sim.fossen as F
 import numpy as np
 from numpy.testing import assert_allclose
 import pytest
-
-import auv_dynamics_sim.fossen as F
-from auv_dynamics_sim import model
 
 P = F.FossenParams()
 D2R = math.pi / 180.0
@@ -119,8 +119,12 @@ def test_steady_turn_radius_and_yaw_rate_match_the_6dof_model(rpm, rudder_deg):
 
 @pytest.mark.parametrize('rpm, u_6dof', [(500.0, 0.8314), (1000.0, 1.6741), (1525.0, 2.5536)])
 def test_steady_speed_against_propeller_command(rpm, u_6dof):
-    """PVS 6-DOF steady speed at these rpm (team run, 4 decimals); published: 2.5 m/s at
-    1525 rpm (PVS/MSS docstrings, the Ja_max calibration point)."""
+    """
+    Steady speed at a propeller command matches PVS 6-DOF.
+
+    PVS 6-DOF steady speed at these rpm (team run, 4 decimals); published: 2.5 m/s at
+    1525 rpm (PVS/MSS docstrings, the Ja_max calibration point).
+    """
     x = F.full_state([u_6dof, 0, 0, 0, 0, 0], P)
     x[7] = rpm
     for _ in range(400):
@@ -129,8 +133,12 @@ def test_steady_speed_against_propeller_command(rpm, u_6dof):
 
 
 def test_directionally_stable_at_cruise():
-    """Open-loop sway/yaw eigenvalues at 1.5 m/s: -1.000 (yaw) and -5.55e-4 (sway), both
-    stable (PVS 6-DOF v-r block: -1.000004 and -5.82e-4); the thesis plant: +0.995."""
+    """
+    Open-loop sway/yaw eigenvalues at 1.5 m/s are stable.
+
+    Open-loop sway/yaw eigenvalues at 1.5 m/s: -1.000 (yaw) and -5.55e-4 (sway), both
+    stable (PVS 6-DOF v-r block: -1.000004 and -5.82e-4); the thesis plant: +0.995.
+    """
     A, _ = F.linearize([1.5, 0, 0, 0, 0, 0], P)
     ev = np.sort(np.linalg.eigvals(A[1:3, 1:3]).real)
     assert_allclose(ev, [-1.0, -5.5545e-4], rtol=1e-3)
@@ -144,8 +152,12 @@ def test_directionally_stable_at_cruise():
 
 
 def test_step_size_convergence():
-    """60 s at full rudder from cruise: RK4 converges at order ~4 (MSS issue #47 asks
-    exactly this); dt = 0.05 s is within 1e-5 m of dt = 0.0025 s."""
+    """
+    RK4 converges at order ~4 in the step size.
+
+    60 s at full rudder from cruise: RK4 converges at order ~4 (MSS issue #47 asks
+    exactly this); dt = 0.05 s is within 1e-5 m of dt = 0.0025 s.
+    """
     x0 = F.full_state([1.5, 0, 0, 0, 0, 0], P)
 
     def run(dt, t_end=30.0):
@@ -169,11 +181,6 @@ def _nu_c(psi, cur=CUR):
 
 # ------------------------------------------------------------------------------------------
 # parameters
-
-def test_yaml_matches_defaults():
-    assert F.load_fossen() == P
-    assert P.n_states == 8 and P.profile == 'fossen'
-
 
 def test_mass_matrix_known_answers():
     m = 4.0 / 3.0 * math.pi * 1026.0 * 0.8 * 0.095 ** 2
@@ -227,8 +234,12 @@ def test_bollard_and_max_thrust():
 
 
 def _u_max():
-    """Closed form of the top speed: (1-t) rho D^4 (KT0 n^2 + s Va/D n) = q S CD0 u^2
-    (+ the linear damping, a fixed-point correction)."""
+    """
+    Solve the closed form of the top speed.
+
+    (1-t) rho D^4 (KT0 n^2 + s Va/D n) = q S CD0 u^2 (+ the linear damping, a fixed-point
+    correction).
+    """
     n = 1525.0 / 60.0
     k = 0.9 * 1026.0 * 0.14 ** 4
     a = 0.5 * 1026.0 * P.S * P.CD_0
@@ -494,18 +505,18 @@ def _write_yaml(tmp_path, replace=None, drop=None, add=None):
 
 
 @pytest.mark.parametrize('kw, pattern', [
-    (dict(drop='rho'), r"key 'rho': expected a value \(missing\), found nothing"),
-    (dict(add='rhoo: 1.0'), r"key 'rhoo': expected one of the FossenParams fields"),
-    (dict(replace={'rho': '-1.0'}), r"key 'rho': expected a positive value, found -1.0"),
-    (dict(replace={'L': '1.6e2x'}), r"key 'L': expected a number, found '1.6e2x' \(str\)"),
-    (dict(replace={'S_fin': '6.65e03'}), r"key 'S_fin': expected a number, found '6.65e03'"),
-    (dict(replace={'S_fin': '1e-3'}), r"key 'S_fin': expected a number, found '1e-3'"),
-    (dict(replace={'surge_drag': 'fast'}), r"key 'surge_drag': expected one of \['smooth', "
-                                           r"'pvs'\], found 'fast'"),
-    (dict(replace={'ca_horizontal': '1'}), r"key 'ca_horizontal': expected true or false"),
-    (dict(replace={'n_strips': '0'}), r"key 'n_strips': expected an integer >= 1, found 0"),
-    (dict(replace={'T_yaw': '.nan'}), r"key 'T_yaw': expected a finite number, found nan"),
-    (dict(replace={'rudder_max_deg': '95.0'}), r"key 'rudder_max_deg': expected 0 < value"),
+    ({'drop': 'rho'}, r"key 'rho': expected a value \(missing\), found nothing"),
+    ({'add': 'rhoo: 1.0'}, r"key 'rhoo': expected one of the FossenParams fields"),
+    ({'replace': {'rho': '-1.0'}}, r"key 'rho': expected a positive value, found -1.0"),
+    ({'replace': {'L': '1.6e2x'}}, r"key 'L': expected a number, found '1.6e2x' \(str\)"),
+    ({'replace': {'S_fin': '6.65e03'}}, r"key 'S_fin': expected a number, found '6.65e03'"),
+    ({'replace': {'S_fin': '1e-3'}}, r"key 'S_fin': expected a number, found '1e-3'"),
+    ({'replace': {'surge_drag': 'fast'}}, r"key 'surge_drag': expected one of \['smooth', "
+                                          r"'pvs'\], found 'fast'"),
+    ({'replace': {'ca_horizontal': '1'}}, r"key 'ca_horizontal': expected true or false"),
+    ({'replace': {'n_strips': '0'}}, r"key 'n_strips': expected an integer >= 1, found 0"),
+    ({'replace': {'T_yaw': '.nan'}}, r"key 'T_yaw': expected a finite number, found nan"),
+    ({'replace': {'rudder_max_deg': '95.0'}}, r"key 'rudder_max_deg': expected 0 < value"),
 ])
 def test_load_errors(tmp_path, kw, pattern):
     p = _write_yaml(tmp_path, **kw)

@@ -5,15 +5,14 @@ import math
 import pickle
 import time
 
+from auv_common.core.util import find_config
+from auv_dynamics_sim.model import (derivatives, load_params, RemusParams, rk4_step,
+                                    saturate)
 import numpy as np
 from numpy.testing import assert_allclose
 import pytest
 import scipy.integrate
 import yaml
-
-from auv_dynamics_sim.model import (derivatives, load_params, RemusParams, rk4_step,
-                                    saturate)
-from auv_common.core.util import find_config
 
 SHIPPED = find_config('remus100.yaml', 'auv_dynamics_sim')
 
@@ -347,7 +346,8 @@ def _spiral(p, rudder, thrust=1.62 * 1.5 ** 2, t_end=300.0, dt=0.1):
 @pytest.mark.parametrize('profile', ['seed', 'coupled'])
 @pytest.mark.parametrize('rudder', [1e-3, -1e-3])
 def test_open_loop_spirals_on_a_radius_near_1_m(profile, rudder):
-    """Open loop, drag-balancing thrust 3.645 N (cruise 1.5 m/s), rudder +-0.001 rad.
+    """
+    Open loop, drag-balancing thrust 3.645 N (cruise 1.5 m/s), rudder +-0.001 rad.
 
     The vehicle is directionally unstable: it does not hold a straight line but settles
     on a tight circle.  Measured (both profiles): radius 1.340 m (V/|r| = 1.3397 m),

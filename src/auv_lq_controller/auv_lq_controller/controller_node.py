@@ -1,4 +1,5 @@
-"""LQ controller node of one vehicle (namespace ``/auvN``).
+"""
+LQ controller node of one vehicle (namespace ``/auvN``).
 
 Lockstep step k (INTERFACES.md "Step semantics", step 4): needs ``odom`` and
 ``reference`` stamped ``t_k``; ``tau_k = LQTracker.step(t_k, x_k, x_ref_k)`` -> ``cmd``
@@ -20,10 +21,6 @@ from __future__ import annotations
 
 import warnings
 
-from nav_msgs.msg import Odometry
-from sensor_msgs.msg import JointState
-from std_msgs.msg import Float64MultiArray
-
 from auv_common.core import topics as T
 from auv_common.core.codecs import CmdCodec, odom_fields, raw_odom_state
 from auv_common.core.lockstep import REJECTED
@@ -33,6 +30,9 @@ from auv_common.ros.qos import LATCHED_QOS, LOCKSTEP_PUB_QOS, LOCKSTEP_QOS
 from auv_lq_controller import params as P
 from auv_lq_controller.conversions import gain_msg, operating_point_msg
 from auv_lq_controller.lq import LQTracker
+from nav_msgs.msg import Odometry
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64MultiArray
 
 INPUTS = ('odom', 'reference')
 
@@ -69,7 +69,7 @@ class ControllerNode(GraphNode):
         self.announce_when_ready()
 
     def on_input(self, name: str, msg: bytes) -> None:
-        """A screened odometry or reference: lockstep inbox, or the latest (realtime)."""
+        """Take a screened odometry or reference: lockstep inbox, or the latest (realtime)."""
         k_latest = self.latest[name][0]
         k_min = max(k_latest, 0) if self.realtime else self.k_next
         # before its first step a (restarted) controller takes any stamp: the graph may be
@@ -112,7 +112,7 @@ class ControllerNode(GraphNode):
         tr = self.tracker
         if not tr.restart(x, x_ref):
             self.get_logger().info(f'late start at step {k}: keeping the '
-                                   f'{tr.cfg.gain_policy} gain policy\'s own first gain')
+                                   f"{tr.cfg.gain_policy} gain policy's own first gain")
             return
         self.get_logger().info(f'late start at step {k} (t = {k * self.dt:.3f} s): gain '
                                f'linearised at the straight-line point {tr.x_lin.tolist()}')
@@ -168,8 +168,8 @@ class ControllerNode(GraphNode):
         if self.last_gain_warning:
             out.append(('last_gain_warning', self.last_gain_warning))
         return out + [('gain_computations', str(self.tracker.n_relin)),
-                ('buffered_odom', str(self.inbox.buffered('odom'))),
-                ('buffered_ref', str(self.inbox.buffered('reference')))]
+                      ('buffered_odom', str(self.inbox.buffered('odom'))),
+                      ('buffered_ref', str(self.inbox.buffered('reference')))]
 
 
 def main(args=None) -> int:

@@ -1,4 +1,5 @@
-"""Messages of the LQ controller node that are not lockstep codecs.
+"""
+Messages of the LQ controller node that are not lockstep codecs.
 
 The lockstep ``/auvN/odom``, ``/auvN/reference`` and ``/auvN/cmd`` go through the raw
 codecs of :mod:`auv_common.core.codecs`.  Here: the gain ``K`` (2x6) -> ``/auvN/lq/gain``

@@ -1,4 +1,5 @@
-"""Linearisation, LQR gain and the LQ tracking control law of the thesis (no ROS).
+"""
+Linearisation, LQR gain and the LQ tracking control law of the thesis (no ROS).
 
 State ``x = [u, v, r, X, Y, psi]`` (m/s, m/s, rad/s, m, m, rad), input
 ``tau = [thrust N, rudder rad]``.  Chapter 4 of the thesis and ``auvControl.m``:
@@ -41,11 +42,10 @@ import numbers
 from typing import Any, Sequence
 import warnings
 
+from auv_common.core.util import wrap_scalar
+from auv_dynamics_sim.model import RemusParams
 import numpy as np
 import scipy.linalg
-
-from auv_dynamics_sim.model import RemusParams
-from auv_common.core.util import wrap_scalar
 
 N_STATES = 6
 N_INPUTS = 2
@@ -75,7 +75,8 @@ class GainWarning(UserWarning):
 # linearisation and gain
 
 def linearize(x: Sequence[float], params: RemusParams) -> tuple[np.ndarray, np.ndarray]:
-    """Linearise the 3-DOF model at a state, exactly as ``auvControl.m``.
+    """
+    Linearise the 3-DOF model at a state, exactly as ``auvControl.m``.
 
     ``A_0`` holds the partial derivatives of the right-hand sides of (5.18)-(5.23)
     (coefficients a_ij under eq 7.24, code signs ``(Y_ur - m)``, ``Y_uv``);
@@ -92,6 +93,7 @@ def linearize(x: Sequence[float], params: RemusParams) -> tuple[np.ndarray, np.n
     x : array_like, shape (6,)
         Linearisation point ``[u, v, r, X, Y, psi]`` (m/s, m/s, rad/s, m, m, rad).
     params : RemusParams
+        The vehicle model (coefficients, mass matrix, ``profile``).
 
     Returns
     -------
@@ -100,6 +102,7 @@ def linearize(x: Sequence[float], params: RemusParams) -> tuple[np.ndarray, np.n
 
     For the fossen plant: :func:`auv_dynamics_sim.fossen.linearize` (``x`` 6 or 8 states;
     the first six are linearised, thrust and rudder act ideally).
+
     """
     if params.profile == 'fossen':
         from auv_dynamics_sim.fossen import linearize as fossen_linearize
@@ -147,7 +150,8 @@ def observability_matrix(A: np.ndarray, C: np.ndarray) -> np.ndarray:
 
 
 def psd_sqrt(Q: np.ndarray) -> np.ndarray:
-    """Return a factor ``C`` with ``C^T C = Q`` of a symmetric PSD ``Q`` (the sqrt(Q) of 7.17).
+    """
+    Return a factor ``C`` with ``C^T C = Q`` of a symmetric PSD ``Q`` (the sqrt(Q) of 7.17).
 
     For a diagonal ``Q`` this is ``diag(sqrt(q_ii))``, MATLAB's ``sqrt(Q)`` of
     ``auvControl.m``; for a general PSD ``Q`` it is ``diag(sqrt(w)) V^T`` from the
@@ -161,7 +165,8 @@ def psd_sqrt(Q: np.ndarray) -> np.ndarray:
 
 
 def _check_matrix(name: str, mat: Any, shape: tuple[int, int], definite: str) -> np.ndarray:
-    """Return ``mat`` as a float array after checking shape, finiteness, symmetry, sign.
+    """
+    Return ``mat`` as a float array after checking shape, finiteness, symmetry, sign.
 
     ``definite`` is ``'psd'`` (Q) or ``'pd'`` (R).  Raises ValueError naming ``name``.
     """
@@ -189,12 +194,15 @@ def _check_matrix(name: str, mat: Any, shape: tuple[int, int], definite: str) ->
 
 
 def lq_gain(A: np.ndarray, B: np.ndarray, Q: Any, R: Any, mask: bool = True) -> np.ndarray:
-    """Steady-state LQR gain ``K = R^-1 B^T P`` (eqs 7.12-7.13), masked as eq (7.23).
+    """
+    Steady-state LQR gain ``K = R^-1 B^T P`` (eqs 7.12-7.13), masked as eq (7.23).
 
     Parameters
     ----------
     A : numpy.ndarray, shape (6, 6)
+        State matrix of the linearisation (:func:`linearize`).
     B : numpy.ndarray, shape (6, 2)
+        Input matrix of the linearisation (:func:`linearize`).
     Q : array_like, shape (6, 6)
         State weight, symmetric positive semi-definite (eq 7.26).
     R : array_like, shape (2, 2)
@@ -222,6 +230,7 @@ def lq_gain(A: np.ndarray, B: np.ndarray, Q: Any, R: Any, mask: bool = True) -> 
         ``rank [C; CA; ...; C A^5] < 6`` with ``C = sqrt(Q)`` (eq 7.17; the test
         ``auvControl.m`` actually performs, under the name "controllable").  The gain is
         still returned when the ARE solves.
+
     """
     A = np.asarray(A, dtype=float)
     B = np.asarray(B, dtype=float)
@@ -295,7 +304,8 @@ def _feedback(K: np.ndarray, e: list) -> tuple[float, float]:
 
 
 def rated_thrust(params: RemusParams) -> float:
-    """Thrust (N) that holds the rated speed ``U_max`` (Table 2.1): ``-X_uu U_max^2``.
+    """
+    Thrust (N) that holds the rated speed ``U_max`` (Table 2.1): ``-X_uu U_max^2``.
 
     From eq (5.18) at ``v = r = 0``, ``u_dot = 0``: with at most this thrust the vehicle
     never exceeds ``U_max`` (13.44 N for 2.88 m/s; the thesis's clamp of 19.845 N holds
@@ -320,7 +330,8 @@ def _clamp(thrust: float, rudder: float, params: RemusParams,
 
 def control(x: Sequence[float], x_ref: Sequence[float], K: np.ndarray, params: RemusParams,
             range_gain: float = 5.0, uss: float = 0.0) -> np.ndarray:
-    """Apply the seed control law of ``auvControl.m``.
+    """
+    Apply the seed control law of ``auvControl.m``.
 
     ``err = x - x_ref`` with the heading error wrapped to (-pi, pi];
     ``deltaU = -K err``; ``thrust = deltaU[0] + uss + range_gain sqrt(ex^2 + ey^2)``
@@ -332,7 +343,9 @@ def control(x: Sequence[float], x_ref: Sequence[float], K: np.ndarray, params: R
     x, x_ref : array_like, shape (6,)
         State and reference ``[u, v, r, X, Y, psi]`` (m/s, m/s, rad/s, m, m, rad).
     K : numpy.ndarray, shape (2, 6)
+        The LQ gain (:func:`lq_gain`).
     params : RemusParams
+        The vehicle model (thrust and rudder limits).
     range_gain : float
         N/m, gain of the range error (``auvControl.m`` range_gain = 5).
     uss : float
@@ -342,6 +355,7 @@ def control(x: Sequence[float], x_ref: Sequence[float], K: np.ndarray, params: R
     -------
     numpy.ndarray, shape (2,)
         ``[thrust N, rudder rad]``.
+
     """
     e = _errors(x, x_ref)
     du0, du1 = _feedback(K, e)
@@ -351,7 +365,8 @@ def control(x: Sequence[float], x_ref: Sequence[float], K: np.ndarray, params: R
 
 
 def along_track_error(x: Sequence[float], x_ref: Sequence[float]) -> float:
-    """Signed along-track error, m: ``(p_ref - p) . (cos psi_ref, sin psi_ref)``.
+    """
+    Signed along-track error, m: ``(p_ref - p) . (cos psi_ref, sin psi_ref)``.
 
     Positive when the reference point is ahead of the vehicle along the reference
     heading.
@@ -362,7 +377,8 @@ def along_track_error(x: Sequence[float], x_ref: Sequence[float]) -> float:
 
 
 def drag_feedforward(u_ref: float, params: RemusParams) -> float:
-    """Thrust that balances the axial drag at speed ``u_ref``: ``-X_uu u_ref |u_ref|``, N.
+    """
+    Thrust that balances the axial drag at speed ``u_ref``: ``-X_uu u_ref |u_ref|``, N.
 
     From eq (5.18) at ``v = r = 0``, ``u_dot = 0``.  Fossen plant: its drag curve,
     :func:`auv_dynamics_sim.fossen.drag_thrust` (13.77 N at 1.5 m/s).
@@ -376,7 +392,8 @@ def drag_feedforward(u_ref: float, params: RemusParams) -> float:
 def control_improved(x: Sequence[float], x_ref: Sequence[float], K: np.ndarray,
                      params: RemusParams, along_gain: float = 5.0,
                      integral_thrust: float = 0.0) -> np.ndarray:
-    """Apply the improved law: seed feedback, drag feed-forward, signed along-track term.
+    """
+    Apply the improved law: seed feedback, drag feed-forward, signed along-track term.
 
     ``thrust = -K[0] err - X_uu u_ref |u_ref| + along_gain e_at + integral_thrust``,
     ``rudder = -K[1] err``, with ``e_at`` = :func:`along_track_error` (m, positive when
@@ -388,8 +405,11 @@ def control_improved(x: Sequence[float], x_ref: Sequence[float], K: np.ndarray,
     Parameters
     ----------
     x, x_ref : array_like, shape (6,)
+        State and reference ``[u, v, r, X, Y, psi]`` (m/s, m/s, rad/s, m, m, rad).
     K : numpy.ndarray, shape (2, 6)
+        The LQ gain (:func:`lq_gain`).
     params : RemusParams
+        The vehicle model (drag, thrust and rudder limits).
     along_gain : float
         N/m.
     integral_thrust : float
@@ -398,6 +418,7 @@ def control_improved(x: Sequence[float], x_ref: Sequence[float], K: np.ndarray,
     Returns
     -------
     numpy.ndarray, shape (2,)
+
     """
     return _clamp(*_improved_unclamped(x, x_ref, K, params, along_gain, integral_thrust),
                   params, rated_thrust(params))
@@ -421,7 +442,8 @@ SCHED_ON = ('reference', 'state', 'mixed')
 
 @dataclass(frozen=True, eq=False)
 class ControllerConfig:
-    """Configuration of one vehicle's LQ tracker (frozen; validated on construction).
+    """
+    Configuration of one vehicle's LQ tracker (frozen; validated on construction).
 
     Attributes
     ----------
@@ -485,6 +507,7 @@ class ControllerConfig:
     K_printed : numpy.ndarray, shape (2, 6)
         The gain of the ``'printed'`` policy (default :data:`PRINTED_K`, section 4.8).
         Stored read-only.
+
     """
 
     Q: Any = ((0.0, 0, 0, 0, 0, 0), (0, 0.0, 0, 0, 0, 0), (0, 0, 0.0, 0, 0, 0),
@@ -518,7 +541,7 @@ class ControllerConfig:
 
     @property
     def effective_mask(self) -> bool:
-        """The mask actually applied: ``mask``, or (None) True iff the policy is fixed."""
+        """Return the mask actually applied: ``mask``, or (None) True iff the policy is fixed."""
         if self.mask is None:
             return self.gain_policy == 'fixed'
         return bool(self.mask)
@@ -539,7 +562,8 @@ class ControllerConfig:
 
 
 def validate_controller(cfg: ControllerConfig) -> None:
-    """Check a :class:`ControllerConfig`; raise ValueError naming the field.
+    """
+    Check a :class:`ControllerConfig`; raise ValueError naming the field.
 
     Q must be 6x6 symmetric PSD, R 2x2 symmetric PD, ``law``, ``gain_policy`` and
     ``sched_on`` known, ``mask`` a bool or None, the thresholds and ``lin_speed_min``
@@ -581,7 +605,8 @@ def validate_controller(cfg: ControllerConfig) -> None:
 
 
 class LQTracker:
-    """The LQ tracker of one vehicle: gain policy + control law (chapter 4).
+    """
+    The LQ tracker of one vehicle: gain policy + control law (chapter 4).
 
     Parameters
     ----------
@@ -607,6 +632,7 @@ class LQTracker:
         When a re-linearisation is uncontrollable and the last good gain is kept, or when
         the fixed policy's first point (e.g. a vehicle at rest) is uncontrollable and the
         straight-line point with ``u = lin_speed_min`` is used instead.
+
     """
 
     def __init__(self, cfg: ControllerConfig, params: RemusParams) -> None:
@@ -627,7 +653,8 @@ class LQTracker:
         self._t_prev: float | None = None
 
     def restart(self, x: Sequence[float], x_ref: Sequence[float]) -> bool:
-        """Take over a vehicle in motion (a controller started after t = 0).
+        """
+        Take over a vehicle in motion (a controller started after t = 0).
 
         The first state such a controller sees can be a drifting, spinning hull, so the
         gain is not linearised there: a ``'fixed'`` policy becomes ``'scheduled'`` (measured
@@ -642,6 +669,7 @@ class LQTracker:
             True when a gain was set here (then ``K`` and ``x_lin`` hold it and
             ``last_relinearized`` is True); False when the straight-line gain failed and
             the next :meth:`step` linearises as usual, or for the printed policy.
+
         """
         import dataclasses
         if self.cfg.gain_policy == 'printed':
@@ -720,7 +748,8 @@ class LQTracker:
                 or abs(u_op - float(xl[0])) > self.cfg.sched_speed)
 
     def step(self, t: float, x: Sequence[float], x_ref: Sequence[float]) -> np.ndarray:
-        """Compute this step's input (eqs 7.21-7.23 and the chosen law).
+        """
+        Compute this step's input (eqs 7.21-7.23 and the chosen law).
 
         Parameters
         ----------
@@ -734,6 +763,7 @@ class LQTracker:
         -------
         numpy.ndarray, shape (2,)
             ``[thrust N, rudder rad]`` within the actuator limits.
+
         """
         xa = np.array(x, dtype=float)
         ra = np.array(x_ref, dtype=float)

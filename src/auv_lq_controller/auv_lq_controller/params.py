@@ -1,4 +1,5 @@
-"""Parameters of the LQ controller node: specs and builder (pure, no ROS).
+"""
+Parameters of the LQ controller node: specs and builder (pure, no ROS).
 
 ``/auvN/lq_controller`` flat dict (:data:`SPECS`) -> :class:`ControllerConfig`
 (:func:`build`) and, for the plant limits and the linearisation, the vehicle's
@@ -13,15 +14,14 @@ weights).  ``mask`` is ``'auto'`` (the core's None: masked iff the gain policy i
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
+import math
 from typing import Any
 
-import numpy as np
-
-from auv_common.core.params_spec import INDEX_SPEC, TIME_SPECS, ParamSpec, validate_flat
-from auv_dynamics_sim.params import VEHICLE_SPECS, vehicle_params
+from auv_common.core.params_spec import INDEX_SPEC, ParamSpec, TIME_SPECS, validate_flat
+from auv_dynamics_sim.params import vehicle_params, VEHICLE_SPECS
 from auv_lq_controller.lq import PRINTED_K
+import numpy as np
 
 SPECS = [
     INDEX_SPEC, *TIME_SPECS, *VEHICLE_SPECS,
@@ -34,11 +34,11 @@ SPECS = [
               choices=('seed', 'improved')),
     ParamSpec('gain_policy', 'fixed', "'printed' (the K of section 4.8, parameter "
               "K_printed), 'fixed' (linearise once at the first step) or 'scheduled' "
-              "(re-linearise past the thresholds)", choices=('printed', 'fixed', 'scheduled')),
+              '(re-linearise past the thresholds)', choices=('printed', 'fixed', 'scheduled')),
     ParamSpec('K_printed', [v for row in PRINTED_K for v in row],
               'gain of the printed policy, 12 entries row-major (section 4.8)', length=(12,),
               min=-1e12, max=1e12),
-    ParamSpec('sched_on', 'reference', "operating point of the scheduled policy: "
+    ParamSpec('sched_on', 'reference', 'operating point of the scheduled policy: '
               "'reference' (u_ref, psi_ref), 'state' (u, psi) or 'mixed' (u, psi_ref)",
               choices=('reference', 'state', 'mixed')),
     ParamSpec('sched_heading_deg', 10.0, 'heading change that triggers a new gain', 'deg',
@@ -70,12 +70,14 @@ def _matrix(values, n: int, name: str) -> np.ndarray:
 
 
 def build(flat: dict, source: str = 'lq_controller'):
-    """Flat dict -> :class:`~auv_lq_controller.lq.ControllerConfig` (validated).
+    """
+    Flat dict -> :class:`~auv_lq_controller.lq.ControllerConfig` (validated).
 
     Raises
     ------
     ValueError
         One line naming the parameter.
+
     """
     from auv_lq_controller.lq import ControllerConfig
     v = validate_flat(SPECS, flat, source)
@@ -97,8 +99,7 @@ def build(flat: dict, source: str = 'lq_controller'):
 
 @dataclass(frozen=True, eq=False)
 class ControllerNodeConfig:
-    """What a controller node is built from: the tracker's config and the vehicle model
-    it linearises."""
+    """What a controller node is built from: the tracker's config and its vehicle model."""
 
     controller: Any
     vehicle: Any

@@ -1,4 +1,5 @@
-"""Table 4.1 of the thesis: five Q/R weightings of the LQ tracker, one vehicle (no ROS).
+"""
+Table 4.1 of the thesis: five Q/R weightings of the LQ tracker, one vehicle (no ROS).
 
 Section 4.7: one vehicle tracks a target "maintaining course at a heading of zero degrees"
 at the distance L = 15 m; "the initial vehicle heading error and position error was kept to
@@ -48,19 +49,19 @@ from dataclasses import dataclass
 import math
 import sys
 
+from auv_common.core.util import find_config
+from auv_dynamics_sim.model import load_params, RemusParams, rk4_step
+from auv_lq_controller.lq import ControllerConfig, LQTracker
 import numpy as np
 import yaml
-
-from auv_dynamics_sim.model import RemusParams, load_params, rk4_step
-from auv_common.core.util import find_config
-from auv_lq_controller.lq import ControllerConfig, LQTracker
 
 __all__ = ['TrialResult', 'load_table41', 'run_trial', 'run_table', 'table_lines', 'main']
 
 
 @dataclass(frozen=True)
 class TrialResult:
-    """Steady-state values (means over the last ``steady_fraction``) of one trial.
+    """
+    Steady-state values (means over the last ``steady_fraction``) of one trial.
 
     Attributes
     ----------
@@ -82,12 +83,14 @@ class TrialResult:
     final_state : numpy.ndarray (6,)
     thesis : dict
         The thesis's values of the trial (``X``, ``Y``, ``range``, ``heading``).
+
     """
 
     trial: int
     X: float
     Y: float
-    range: float
+    # the thesis's Table 4.1 column "Range", a public field of the result (tests, table_lines)
+    range: float  # noqa: A003
     heading: float
     range_ahead: float
     first_thrust: float
@@ -98,7 +101,7 @@ class TrialResult:
 
 
 def load_table41(path=None) -> dict:
-    """The Table 4.1 set-up (``config/table4_1.yaml`` unless ``path`` is given)."""
+    """Load the Table 4.1 set-up (``config/table4_1.yaml`` unless ``path`` is given)."""
     p = find_config('table4_1.yaml', 'auv_lq_controller') if path is None else path
     with open(p, encoding='utf-8') as fh:
         return yaml.safe_load(fh)
@@ -107,7 +110,8 @@ def load_table41(path=None) -> dict:
 def run_trial(setup: dict, trial: int, params: RemusParams | None = None,
               law: str = 'seed', gain_policy: str = 'fixed',
               plant: RemusParams | None = None, **cfg_kwargs) -> TrialResult:
-    """Run one trial of ``setup['trials']`` (1-based ``trial``) and return its steady state.
+    """
+    Run one trial of ``setup['trials']`` (1-based ``trial``) and return its steady state.
 
     ``params``: the controller's vehicle model (default: the seed profile, code fins);
     ``plant``: the simulated vehicle (default: the same); other keyword arguments go to

@@ -3,15 +3,14 @@
 import math
 import warnings
 
-import numpy as np
-from numpy.testing import assert_allclose
-import pytest
-
 from auv_dynamics_sim.model import derivatives, load_params
 from auv_lq_controller import lq
 from auv_lq_controller.lq import (control, control_improved, ControllabilityError,
                                   ControllerConfig, GainWarning, linearize, lq_gain,
                                   LQTracker, ObservabilityWarning, validate_controller)
+import numpy as np
+from numpy.testing import assert_allclose
+import pytest
 
 Q_48 = np.diag([0.0, 0.0, 0.0, 500.0, 500.0, 1500.0])      # section 4.8
 R_48 = np.diag([5.0, 500.0])
@@ -141,7 +140,8 @@ def test_seed_plant_differs_from_the_linearisation(seed, coupled):
 
 @pytest.mark.parametrize('profile', ['seed', 'coupled'])
 def test_open_loop_is_directionally_unstable_at_cruise(profile):
-    """Sway/yaw block of A at u = 1.5 m/s, v = r = 0 has eigenvalues -2.27 and +0.995 1/s.
+    """
+    Sway/yaw block of A at u = 1.5 m/s, v = r = 0 has eigenvalues -2.27 and +0.995 1/s.
 
     (The seed plant's own Jacobian, diagonal mass only, is checked too.)  The open-loop
     radius measured with a 0.001 rad rudder is 1.34 m (see auv_dynamics_sim's
@@ -473,9 +473,13 @@ def test_improved_integral_has_anti_windup(seed):
 
 
 def test_mask_needs_the_low_speed_design():
-    """README deviation 8: K(2,2) ~ 1/u (9.60 at 0.1 m/s, 0.64 at 1.5 m/s); masked (7.23),
-    the gain designed at 0.1 m/s is stable at 1.5 m/s, the one designed at 1.5 m/s has a
-    slowly growing oscillation there (+0.006 +- 3.15j 1/s), at 2.0 m/s design +0.070."""
+    """
+    README deviation 8: masked (7.23), only the gain designed at 0.1 m/s is stable.
+
+    K(2,2) ~ 1/u (9.60 at 0.1 m/s, 0.64 at 1.5 m/s); masked (7.23), the gain designed
+    at 0.1 m/s is stable at 1.5 m/s, the one designed at 1.5 m/s has a slowly growing
+    oscillation there (+0.006 +- 3.15j 1/s), at 2.0 m/s design +0.070.
+    """
     p = load_params(profile='seed', fins='code')
     Q, R = np.diag([0, 0, 0, 500, 500, 1500.0]), np.diag([5, 500.0])
 

@@ -1,4 +1,5 @@
-"""The LQ controller on the fossen plant: linearisation, gain, laws, the printed gain's failure.
+"""
+The LQ controller on the fossen plant: linearisation, gain, laws, the printed gain's failure.
 
 Known answers: the gain and closed-loop eigenvalues of the team's design study at 1.5 m/s
 (Q = diag(100, 0, 0, 10, 10, 100), R = diag(0.01, 14.6)), the drag feed-forward of the
@@ -7,13 +8,12 @@ fossen drag curve, and the thesis gain's closed loop on the fossen linearisation
 
 import math
 
+from auv_dynamics_sim import fossen
+from auv_dynamics_sim.model import full_state, load_params, rk4_step
+from auv_lq_controller import lq
 import numpy as np
 from numpy.testing import assert_allclose
 import pytest
-
-from auv_dynamics_sim import fossen
-from auv_dynamics_sim.model import load_params, rk4_step, full_state
-from auv_lq_controller import lq
 
 P = load_params(profile='fossen')
 Q = np.diag([100.0, 0.0, 0.0, 10.0, 10.0, 100.0])
@@ -52,8 +52,12 @@ def test_gain_at_cruise_known_answer():
 
 
 def test_the_printed_gain_is_unstable_on_the_fossen_plant():
-    """Section 4.8's K was designed on the thesis plant, whose positive rudder turns the
-    other way: on the fossen plant its heading loop is positive feedback (+3.24 1/s)."""
+    """
+    Section 4.8's K is unstable on the fossen plant (heading loop +3.24 1/s).
+
+    It was designed on the thesis plant, whose positive rudder turns the other way: on
+    the fossen plant its heading loop is positive feedback (+3.24 1/s).
+    """
     A, B = lq.linearize([1.5, 0, 0, 0, 0, 0], P)
     ev = np.linalg.eigvals(A - B @ np.array(lq.PRINTED_K))
     assert_allclose(max(ev.real), 3.2398, atol=1e-3)
@@ -72,17 +76,21 @@ def test_feedforward_and_rated_thrust_use_the_fossen_drag_curve():
 
 
 def _tracker(**kw):
-    base = dict(law='improved', gain_policy='scheduled', sched_on='mixed', ki=2.0,
-                integral_limit=15.0, position_error_max=3.0)
+    base = {'law': 'improved', 'gain_policy': 'scheduled', 'sched_on': 'mixed', 'ki': 2.0,
+            'integral_limit': 15.0, 'position_error_max': 3.0}
     base.update(kw)
     return lq.LQTracker(lq.ControllerConfig.from_diag(np.diag(Q), np.diag(R), **base), P)
 
 
 @pytest.mark.parametrize('current, y_tol', [(None, 0.005), ((0.0, 0.3), 0.05)])
 def test_closed_loop_on_the_8_state_plant(current, y_tol):
-    """5 m off a straight line along +X at 1.5 m/s with a 20 deg heading error: on the
+    """
+    Reach the line within 60 s from 5 m off it with a 20 deg heading error.
+
+    5 m off a straight line along +X at 1.5 m/s with a 20 deg heading error: on the
     line within 60 s, no overshoot beyond 0.5 m; a 0.3 m/s cross current leaves < 5 cm
-    (the LQ holds the crab: K_psi / K_v ~ u)."""
+    (the LQ holds the crab: K_psi / K_v ~ u).
+    """
     tr = _tracker()
     x = full_state([1.5, 0.0, 0.0, 0.0, -5.0, 20 * D2R], P)
     dt = 0.05

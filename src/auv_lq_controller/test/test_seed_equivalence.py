@@ -1,4 +1,5 @@
-"""The 'seed' profile and the seed law against a literal transcription of Appendix A.
+"""
+The 'seed' profile and the seed law against a literal transcription of Appendix A.
 
 The functions below are an independent, line-by-line transcription of ``auvDynamics.m``
 (constants), ``auvProc.m`` (RK4 and ``f``) and the control part of ``auvControl.m``, with
@@ -11,12 +12,11 @@ order turns a large negative thrust into +19.845 N).
 
 import math
 
+from auv_dynamics_sim.model import load_params, rk4_step
+from auv_lq_controller.lq import control
 import numpy as np
 from numpy.testing import assert_allclose
 import pytest
-
-from auv_dynamics_sim.model import load_params, rk4_step
-from auv_lq_controller.lq import control
 
 # ---- auvDynamics.m (only what auvProc.m / auvControl.m use)
 X_uu = -1.62
@@ -50,7 +50,11 @@ rudder_sat = 15
 
 
 def f(x, U_nonlinear):
-    """auvProc.m: function dx = f(x, U_nonlinear), 0-based indices."""
+    """
+    Return auvProc.m's derivative ``dx`` at state ``x`` and input ``U_nonlinear``.
+
+    The MATLAB ``function dx = f(x, U_nonlinear)``, with 0-based indices.
+    """
     dx = [0.0] * 6
     dx[0] = ((X_uu * x[0] * abs(x[0]) + (X_vr + m) * x[1] * x[2]
               + X_rr * x[2] ** 2) / (m - X_udot) + U_nonlinear[0] / (m - X_udot))
@@ -67,7 +71,11 @@ def f(x, U_nonlinear):
 
 
 def auvProc(X, dT, U_nonlinear, ii=1):
-    """auvProc.m: out = auvProc(X, dT, U_nonlinear) (ii = 1 in the printed code)."""
+    """
+    Step ``X`` by ``dT`` with ``ii`` RK4 sub-steps, as auvProc.m does.
+
+    The MATLAB ``out = auvProc(X, dT, U_nonlinear)`` (ii = 1 in the printed code).
+    """
     dt = dT / ii
     X = list(X)
     for _ in range(ii):

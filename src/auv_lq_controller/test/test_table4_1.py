@@ -1,4 +1,5 @@
-"""Table 4.1 of the thesis: five Q/R weightings, one vehicle, straight target (section 4.7).
+"""
+Table 4.1 of the thesis: five Q/R weightings, one vehicle, straight target (section 4.7).
 
 Set-up (config/table4_1.yaml, :mod:`auv_lq_controller.table41`): the vehicle starts on its
 first reference point (no position or heading error, as the thesis keeps them "to a
@@ -15,12 +16,10 @@ printed law (tested below): that residual is not explained.
 
 import math
 
-import numpy as np
-from numpy.testing import assert_allclose
-import pytest
-
 from auv_dynamics_sim.model import load_params
 from auv_lq_controller.table41 import load_table41, run_trial
+from numpy.testing import assert_allclose
+import pytest
 
 # Literal transcription of Table 4.1 (Q and R diagonals; the thesis's result columns).
 TRIALS = (
@@ -107,8 +106,12 @@ def test_thesis_range_is_range_to_the_target_one_step_ahead(seed_results, trial)
 
 @pytest.mark.parametrize('trial', [t[0] for t in TRIALS])
 def test_thesis_x_is_not_a_steady_state_of_the_printed_law(seed_results, trial):
-    """(K[0,3] + 5) |X_thesis| falls 0.66-1.07 N short of the 3.645 N that holds 1.5 m/s,
-    so the residual X difference (0.07-0.11 m) is not explained by the printed law."""
+    """
+    Show that the printed law cannot hold the thesis's X: its thrust falls short there.
+
+    (K[0,3] + 5) |X_thesis| falls 0.66-1.07 N short of the 3.645 N that holds 1.5 m/s,
+    so the residual X difference (0.07-0.11 m) is not explained by the printed law.
+    """
     r = seed_results[trial]
     x_thesis = TRIALS[trial - 1][3]
     thrust = (r.K[0, 3] + 5.0) * abs(x_thesis)
@@ -135,7 +138,10 @@ def test_improved_law_all_trials(improved_results, seed_results, trial):
 
 @pytest.mark.parametrize('ki, bound', [(0.0, None), (0.5, 0.01)])
 def test_integral_action_removes_a_drag_model_error(scenario, params, ki, bound):
-    """Plant drag X_uu = -2.0 kg/m, controller assumes -1.62: feed-forward is short by
+    """
+    Check that the integral action removes the X error of a drag model error.
+
+    Plant drag X_uu = -2.0 kg/m, controller assumes -1.62: feed-forward is short by
     0.38 * 1.5^2 = 0.855 N; without the integral e = 0.855 / (K14 + along_gain) = 0.057 m.
     """
     import dataclasses

@@ -1,4 +1,5 @@
-"""The one adapter to the project's other packages (scenarios, runner, metrics, bags).
+"""
+The one adapter to the project's other packages (scenarios, runner, metrics, bags).
 
 Every import of ``auv_bringup`` (and, through it, of the core packages) is in this module,
 inside the functions that need it, so that the packages can be reorganised by repointing
@@ -23,15 +24,14 @@ import functools
 import hashlib
 import json
 import os
+from pathlib import Path
 import platform
 import signal
 import subprocess
 import sys
-from pathlib import Path
-
-import numpy as np
 
 from auv_sweep.conditions import Series
+import numpy as np
 
 # packages whose sources compute a case (their fingerprint is part of every case key)
 CODE_PACKAGES = ('auv_common', 'auv_dynamics_sim', 'auv_lq_controller', 'formation_planner',
@@ -61,7 +61,7 @@ def _split_scenario_error(msg: str, src: str) -> str:
 
 
 def scenario_file(name_or_path) -> Path:
-    """A shipped scenario name or a path -> the scenario file (absolute)."""
+    """Resolve a shipped scenario name or a path to the scenario file (absolute)."""
     from auv_bringup.scenario import ScenarioError, resolve_scenario_path
     try:
         return Path(resolve_scenario_path(name_or_path)).resolve()
@@ -71,12 +71,14 @@ def scenario_file(name_or_path) -> Path:
 
 
 def resolve_scenario(base: Path, overrides: dict) -> dict:
-    """``load_scenario(base, overrides=overrides).data``: validated, defaults filled.
+    """
+    ``load_scenario(base, overrides=overrides).data``: validated, defaults filled.
 
     Raises
     ------
     ScenarioInvalid
         The loader's one-line message split into the file and the rest.
+
     """
     from auv_bringup.scenario import ScenarioError, load_scenario
     try:
@@ -86,8 +88,11 @@ def resolve_scenario(base: Path, overrides: dict) -> dict:
 
 
 def scenario_from_data(data: dict, base: Path):
-    """A :class:`~auv_bringup.scenario.Scenario` of already resolved data (relative file
-    names in it are looked up beside ``base``, as the loader does)."""
+    """
+    Build a :class:`~auv_bringup.scenario.Scenario` of already resolved data.
+
+    Relative file names in it are looked up beside ``base``, as the loader does.
+    """
     from auv_bringup.scenario import Scenario
     return Scenario(name=data['name'], path=Path(base), data=data)
 
@@ -103,7 +108,7 @@ def vehicle_params_sha256(data: dict, base: Path) -> str:
 
 
 def find_sweep_spec(name: str) -> Path | None:
-    """A shipped sweep spec, ``share/auv_sweep/config/sweeps/<name>.yaml``, or None."""
+    """Find a shipped sweep spec, ``share/auv_sweep/config/sweeps/<name>.yaml``, or None."""
     from auv_common.core.util import find_config
     stem = name if name.endswith(('.yaml', '.yml')) else name + '.yaml'
     try:
@@ -113,8 +118,11 @@ def find_sweep_spec(name: str) -> Path | None:
 
 
 def shipped_conditions() -> Path:
-    """The shipped mission conditions, ``share/auv_sweep/config/sweeps/conditions/
-    formation.yaml``."""
+    """
+    Return the shipped mission conditions file.
+
+    ``share/auv_sweep/config/sweeps/conditions/formation.yaml``.
+    """
     from auv_common.core.util import find_config
     return find_config('sweeps/conditions/formation.yaml', 'auv_sweep')
 
@@ -130,7 +138,7 @@ def _package_dir(name: str) -> Path:
 
 
 def workspace() -> Path:
-    """The workspace root (``$AUV_WS``, else the checkout this file lives in)."""
+    """Return the workspace root (``$AUV_WS``, else the checkout this file lives in)."""
     ws = os.environ.get('AUV_WS')
     if ws and (Path(ws) / 'scripts' / 'run_formation.sh').is_file():
         return Path(ws)
@@ -139,10 +147,14 @@ def workspace() -> Path:
 
 @functools.lru_cache(maxsize=None)
 def code_version(backend: str = 'runner') -> str:
-    """Fingerprint of the code that computes a case: SHA-256 (16 hex digits) over the
-    ``*.py`` sources of :data:`CODE_PACKAGES` (tests excluded), this package's
-    :data:`OWN_MODULES`, the launcher script for the graph backend, and the Python, numpy
-    and scipy versions.  Comments count: any edit of those files is a new version."""
+    """
+    Fingerprint the code that computes a case.
+
+    SHA-256 (16 hex digits) over the ``*.py`` sources of :data:`CODE_PACKAGES` (tests
+    excluded), this package's :data:`OWN_MODULES`, the launcher script for the graph
+    backend, and the Python, numpy and scipy versions.  Comments count: any edit of those
+    files is a new version.
+    """
     import scipy
     h = hashlib.sha256()
     files = []
@@ -174,17 +186,21 @@ def git_describe() -> str | None:
     return out.stdout.strip() or None if out.returncode == 0 else None
 
 
-# -- metrics and series ----------------------------------------------------------------------------
+# -- metrics and series ---------------------------------------------------------------------------
 
 def json_ready(obj):
-    """Metrics as plain JSON data (numpy scalars and arrays converted), via a JSON round
-    trip so that a serial run and a Dask worker hand back the very same types."""
+    """
+    Return metrics as plain JSON data (numpy scalars and arrays converted).
+
+    Via a JSON round trip, so that a serial run and a Dask worker hand back the very same
+    types.
+    """
     from auv_analysis.metrics import json_default
     return json.loads(json.dumps(obj, default=json_default))
 
 
 def series_from_histories(h) -> Series:
-    """The time series the conditions can name (:data:`auv_sweep.conditions.SERIES`)."""
+    """Return the time series the conditions can name (:data:`auv_sweep.conditions.SERIES`)."""
     from auv_analysis.metrics import alive_spacing_error, formation_errors, target_frame
     t = np.asarray(h.t, float)
     n = h.n_vehicles
@@ -233,8 +249,12 @@ def series_from_histories(h) -> Series:
 
 
 def run_runner(data: dict, base: Path) -> tuple[dict, Series]:
-    """One case through the monolithic runner: (metrics as in run_scenario's metrics.json
-    without its wall-clock and gain entries, series)."""
+    """
+    Run one case through the monolithic runner.
+
+    Returns (metrics as in run_scenario's metrics.json without its wall-clock and gain
+    entries, series).
+    """
     from auv_analysis.metrics import compute_metrics
     from auv_bringup.runner import run
     result = run(scenario_from_data(data, base))
@@ -268,7 +288,7 @@ def _alive_from_bag(reader_path: Path, h) -> np.ndarray | None:
 
 
 def _info(loaded) -> dict:
-    """What the evaluation reports of a loaded run (kind, scenario, notes)."""
+    """Return what the evaluation reports of a loaded run (kind, scenario, notes)."""
     return {'kind': loaded.kind, 'scenario': loaded.scenario, 'config': loaded.config,
             'notes': list(loaded.notes), 'topics': list(loaded.topics)}
 
@@ -315,10 +335,13 @@ def _launch(case_yaml: Path, out_dir: Path, log_path: Path, timeout: float | Non
 
 def run_graph(data: dict, base: Path, out_dir: Path, timeout: float | None = None,
               retries: int = 1) -> tuple[dict, Series, list]:
-    """One case through the node graph: ``scripts/run_formation.sh OUT.yaml --out OUT
-    --domain-id D --no-analysis`` on a domain claimed with :mod:`auv_common.core.domains` (the
-    lock is handed to the launcher and its nodes, so the id stays reserved until the last
-    of them exits), then the metrics of its bag through ``auv_analysis``.
+    """
+    Run one case through the node graph.
+
+    ``scripts/run_formation.sh OUT.yaml --out OUT --domain-id D --no-analysis`` on a
+    domain claimed with :mod:`auv_common.core.domains` (the lock is handed to the launcher
+    and its nodes, so the id stays reserved until the last of them exits), then the
+    metrics of its bag through ``auv_analysis``.
 
     A failed launcher run (exit code != 0, or an incomplete bag) is kept as
     ``OUT.failed<N>`` (and its log) and run again, up to ``retries`` times.  Returns
@@ -328,6 +351,7 @@ def run_graph(data: dict, base: Path, out_dir: Path, timeout: float | None = Non
     ------
     RuntimeError
         The last attempt failed (its exit code and last line, or the missing steps).
+
     """
     import shutil
 
@@ -376,8 +400,11 @@ def run_graph(data: dict, base: Path, out_dir: Path, timeout: float | None = Non
 # -- existing runs (auv_evaluate) ----------------------------------------------------------------
 
 def load_run(path, scenario: str | None = None) -> tuple[dict, Series, dict]:
-    """A runner output folder (``histories.npz``), a launcher output folder (``bag/``) or
-    a bag (folder or ``.mcap``) -> (metrics, series, info).
+    """
+    Load a run: a runner or launcher output folder, or a bag -> (metrics, series, info).
+
+    A runner output folder (``histories.npz``), a launcher output folder (``bag/``) or
+    a bag (folder or ``.mcap``).
 
     Runner folders: the histories plus the live set the runner stored (``alive``), metrics
     as ``run_scenario`` computes them (with the link counters of its ``metrics.json``).

@@ -1,4 +1,5 @@
-"""Sweep throughput: cases per minute of a plain serial loop against Dask, in one run.
+"""
+Sweep throughput: cases per minute of a plain serial loop against Dask, in one run.
 
 ``make bench`` calls :func:`sweep_throughput` (``auv_bringup.bench``); alone::
 
@@ -22,9 +23,9 @@ from __future__ import annotations
 
 import argparse
 import json
+from pathlib import Path
 import sys
 import time
-from pathlib import Path
 
 BENCH_SPEC = {
     'base': 'scenario1',
@@ -51,7 +52,7 @@ def _tasks(duration: float) -> list[dict]:
 
 
 def _strip(record: dict) -> str:
-    """A record without its wall-clock fields, as canonical JSON (NaN == NaN there)."""
+    """Return a record without its wall-clock fields, as canonical JSON (NaN == NaN there)."""
     return json.dumps({k: v for k, v in record.items()
                        if k not in ('wall_time_s', 'finished_at', 'host')}, sort_keys=True)
 

@@ -1,4 +1,5 @@
-"""``auv_sweep``: a batch sweep of seeded runs (``make sweep ARGS='SPEC --out DIR'``).
+"""
+``auv_sweep``: a batch sweep of seeded runs (``make sweep ARGS='SPEC --out DIR'``).
 
 Usage::
 
@@ -7,8 +8,9 @@ Usage::
               [--no-figures] [--no-progress]
 
 ``SPEC``: a sweep spec (YAML, :mod:`auv_sweep.spec`) or the name of one in
-``share/auv_sweep/config/sweeps/``.  Every case is validated before anything runs: a bad key or value is
-one line naming SPEC, the key, expected and found, exit 2, nothing started or written.
+``share/auv_sweep/config/sweeps/``.  Every case is validated before anything runs: a bad
+key or value is one line naming SPEC, the key, expected and found, exit 2, nothing started
+or written.
 Then the cases that ``DIR`` does not hold yet are run (``DIR/cases/<key>.json`` each,
 ``DIR/results.csv``, ``DIR/figures/``, ``DIR/sweep.json``), with a progress bar on stderr
 and a summary at the end.
@@ -32,7 +34,8 @@ def _parser() -> argparse.ArgumentParser:
         prog='auv_sweep',
         description='Batch sweep of seeded runs on Dask: a results table, figures and the '
                     'mission verdicts of every case; resumable.')
-    ap.add_argument('spec', help='sweep spec (YAML) or the name of one shipped in share/auv_sweep/config/sweeps/')
+    ap.add_argument('spec', help='sweep spec (YAML) or the name of one shipped in '
+                                 'share/auv_sweep/config/sweeps/')
     ap.add_argument('--out', required=True, help='output folder (resumed when it exists)')
     ap.add_argument('--workers', type=int, default=None,
                     help='local Dask worker processes (default: the number of cores for '
@@ -43,9 +46,9 @@ def _parser() -> argparse.ArgumentParser:
     ap.add_argument('--backend', default='runner',
                     help='runner (monolithic, default) or graph (one launcher run per case)')
     ap.add_argument('--conditions', default=None,
-                    help='conditions file (default: the spec\'s conditions)')
+                    help="conditions file (default: the spec's conditions)")
     ap.add_argument('--metric', action='append', default=None,
-                    help='metric to draw (repeatable; default: the spec\'s metrics)')
+                    help="metric to draw (repeatable; default: the spec's metrics)")
     ap.add_argument('--no-figures', action='store_true', help='write no figures')
     ap.add_argument('--no-progress', action='store_true', help='no progress bar')
     ap.add_argument('--graph-timeout', type=float, default=None,
@@ -70,7 +73,7 @@ def main(argv=None) -> int:
     if args.workers is not None and args.workers < 0:
         return bad(f'--workers: expected an integer >= 0, found {args.workers}')
     if args.scheduler and args.workers is not None:
-        return bad(f'--workers: expected nothing with --scheduler (the cluster\'s workers '
+        return bad(f"--workers: expected nothing with --scheduler (the cluster's workers "
                    f'run the cases), found {args.workers}')
     if args.scheduler and '://' not in args.scheduler and ':' not in args.scheduler:
         return bad(f'--scheduler: expected an address such as tcp://host:8786, found '

@@ -1,4 +1,5 @@
-"""Mission-evaluation conditions (pMissionEval / alogcheck style): parse, check, evaluate.
+"""
+Mission-evaluation conditions (pMissionEval / alogcheck style): parse, check, evaluate.
 
 A conditions file is YAML: a list of conditions, or a mapping whose ``conditions`` key
 holds that list.  Three kinds:
@@ -49,11 +50,11 @@ condition.  Pure (numpy only).
 
 from __future__ import annotations
 
+from dataclasses import dataclass, field
 import math
 import operator
-import re
-from dataclasses import dataclass, field
 from pathlib import Path
+import re
 
 import numpy as np
 
@@ -61,10 +62,10 @@ import numpy as np
 SERIES: dict[str, tuple[bool, str]] = {
     'lead_along_offset_m': (False, "lead's along-track offset from the target in the "
                                    "target's frame (m; -L on station; NaN before the "
-                                   "switch)"),
+                                   'switch)'),
     'lead_along_error_m': (False, 'lead_along_offset_m + L (m; 0 on station)'),
     'lead_cross_offset_m': (False, "lead's cross-track offset from the target's track (m; "
-                                   "NaN before the switch)"),
+                                   'NaN before the switch)'),
     'lead_range_error_m': (False, 'range from the lead to the target minus L (m)'),
     'spacing_error_m': (False, 'worst neighbour spacing error of the vehicles that are up '
                                '(m)'),
@@ -72,7 +73,7 @@ SERIES: dict[str, tuple[bool, str]] = {
                                 'NaN with fewer than two up)'),
     'lead_index': (False, 'index of the vehicle leading at each step'),
     'along_error_m': (True, "along-track error from its slot in the target's frame (m; "
-                            "NaN while searching or down)"),
+                            'NaN while searching or down)'),
     'cross_error_m': (True, "cross-track error from its slot in the target's frame (m)"),
     'slot_error_m': (True, 'distance from its slot, hypot(along, cross) (m)'),
     'range_error_m': (True, 'distance from its own reference point (m)'),
@@ -96,9 +97,13 @@ class ConditionsError(ValueError):
 
 @dataclass
 class Series:
-    """Time series of one run: ``group[name]`` (n,), ``vehicle[name]`` (n, N) whose
-    column c is vehicle ``vehicles[c]``; ``lead0`` leads at t = 0; ``switch_time`` (s) is
-    the first step any vehicle tracks, or None."""
+    """
+    Time series of one run.
+
+    ``group[name]`` (n,), ``vehicle[name]`` (n, N) whose column c is vehicle
+    ``vehicles[c]``; ``lead0`` leads at t = 0; ``switch_time`` (s) is the first step any
+    vehicle tracks, or None.
+    """
 
     t: np.ndarray
     group: dict = field(default_factory=dict)
@@ -286,7 +291,7 @@ def _compare_array(op: str, x: np.ndarray, value: float) -> np.ndarray:
 
 
 def resolve_time(expr, series: Series) -> float | None:
-    """A time expression -> seconds; None when it needs a switch that never happened."""
+    """Resolve a time expression to seconds; None when it needs a switch that never happened."""
     if expr is None:
         return None
     if not isinstance(expr, str):
@@ -313,7 +318,7 @@ def _metric_matches(pattern: str, flat: dict) -> list[str]:
 
 
 def _worst(op: str, items: list) -> tuple:
-    """The (key, value) closest to failing ``op`` (the first failing one if any)."""
+    """Return the (key, value) closest to failing ``op`` (the first failing one if any)."""
     vals = [(k, v) for k, v in items if isinstance(v, (int, float)) and not isinstance(v, bool)
             and math.isfinite(v)]
     if not vals or op in ('==', '!='):

@@ -1,4 +1,5 @@
-"""The sweep engine: runs the missing cases serially or on Dask distributed.
+"""
+The sweep engine: runs the missing cases serially or on Dask distributed.
 
 Thin layer over the pure modules: :func:`auv_sweep.spec.resolve` gives the keyed cases,
 :mod:`auv_sweep.table` the records and the table; this module only decides where each
@@ -20,18 +21,18 @@ same DIR computes only what is missing.
 
 from __future__ import annotations
 
+from dataclasses import dataclass, field
 import datetime as _dt
 import logging
 import os
+from pathlib import Path
 import sys
 import time
 import uuid
-from dataclasses import dataclass, field
-from pathlib import Path
 
 from auv_sweep import backends, table
 from auv_sweep.conditions import evaluate, load_conditions
-from auv_sweep.spec import Spec, resolve
+from auv_sweep.spec import resolve, Spec
 
 
 class CodeMismatch(RuntimeError):
@@ -39,7 +40,8 @@ class CodeMismatch(RuntimeError):
 
 
 def compute_case(task: dict) -> dict:
-    """Run one case (on a worker or in process) and return its record.
+    """
+    Run one case (on a worker or in process) and return its record.
 
     A case the runner cannot run (an exception in the core) is recorded with status
     ``error`` and its message, and not run again; a graph run that fails raises (nothing
@@ -201,12 +203,14 @@ def run_sweep(spec: Spec, out_dir, workers: int = 0, scheduler: str | None = Non
               progress: bool = True, figures: bool = True, stream=None,
               csv_interval: float = 10.0, graph_timeout: float | None = None,
               graph_retries: int = 1) -> SweepResult:
-    """Validate every case, then compute the ones DIR does not hold yet (module docstring).
+    """
+    Validate every case, then compute the ones DIR does not hold yet (module docstring).
 
     Raises
     ------
     SpecError, ConditionsError
         Before anything runs or is written.
+
     """
     stream = stream if stream is not None else sys.stderr
     t_start = time.perf_counter()

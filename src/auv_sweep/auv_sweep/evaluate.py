@@ -1,4 +1,5 @@
-"""``auv_evaluate``: pass/fail verdicts of one run against a conditions file.
+"""
+``auv_evaluate``: pass/fail verdicts of one run against a conditions file.
 
 Usage::
 

@@ -1,4 +1,5 @@
-"""Figures of a sweep (matplotlib ``Figure`` objects, Agg; no pyplot state, no ROS).
+"""
+Figures of a sweep (matplotlib ``Figure`` objects, Agg; no pyplot state, no ROS).
 
 * grid with two or more axes: a heatmap per pair of axes and chosen metric -- the mean of
   the metric over the seeds (and over the other axes), each cell annotated with the mean
@@ -12,12 +13,11 @@
 from __future__ import annotations
 
 import itertools
-import re
 from pathlib import Path
-
-import numpy as np
+import re
 
 from auv_sweep.table import flatten
+import numpy as np
 
 
 def _value(v) -> float:
@@ -193,4 +193,3 @@ def write_figures(folder: Path, spec, rows: list, metrics: list, verdict_names: 
             for m in chosen:
                 save(scatter(rows, m, a), f'scatter__{_safe(m)}__{_safe(a)}.png')
     return paths, notes
-

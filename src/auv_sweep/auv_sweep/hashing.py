@@ -1,4 +1,5 @@
-"""Case keys: a hash of everything that determines a case's row.  Pure (stdlib only).
+"""
+Case keys: a hash of everything that determines a case's row.  Pure (stdlib only).
 
 A case's key is the SHA-256 (first 16 hex digits) of the canonical JSON of
 
@@ -62,7 +63,7 @@ def sha256_bytes(data: bytes) -> str:
 
 def case_key(scenario: dict, vehicle_params_sha256: str, code: str, backend: str,
              conditions) -> str:
-    """The key of one case (see the module docstring)."""
+    """Return the key of one case (see the module docstring)."""
     payload = {
         'scenario': {k: v for k, v in scenario.items() if k not in ('name', 'description')},
         'vehicle_params_sha256': vehicle_params_sha256,

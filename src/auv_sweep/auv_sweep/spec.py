@@ -1,4 +1,5 @@
-"""Sweep specs: parse, check, expand into cases and key them.  Pure (no ROS, no Dask).
+"""
+Sweep specs: parse, check, expand into cases and key them.  Pure (no ROS, no Dask).
 
 A spec is YAML::
 
@@ -28,11 +29,11 @@ raises :class:`SpecError`, one line naming the spec, the key, expected and found
 
 from __future__ import annotations
 
+from dataclasses import dataclass, field
 import itertools
 import math
-import re
-from dataclasses import dataclass, field
 from pathlib import Path
+import re
 
 from auv_sweep import backends
 from auv_sweep.hashing import case_key
@@ -66,7 +67,8 @@ class Spec:
     base: str
     base_path: Path
     description: str
-    set: dict
+    # the spec file's ``set:`` section under its own name (a public field of Spec)
+    set: dict  # noqa: A003
     seeds: list | None
     design: str                    # 'grid' | 'samples' | 'seeds'
     grid: dict
@@ -76,7 +78,7 @@ class Spec:
 
     @property
     def keys(self) -> list[str]:
-        """The design's columns (grid axes or sampled keys), in spec order."""
+        """Return the design's columns (grid axes or sampled keys), in spec order."""
         if self.design == 'grid':
             return list(self.grid)
         if self.design == 'samples':
@@ -109,7 +111,7 @@ def nest(dotted: dict) -> dict:
 
 
 def find_spec_path(name_or_path) -> Path:
-    """A spec path, or a name shipped in ``share/auv_sweep/config/sweeps/``."""
+    """Find a spec by path, or by a name shipped in ``share/auv_sweep/config/sweeps/``."""
     p = Path(name_or_path)
     if p.is_file():
         return p
@@ -279,7 +281,7 @@ def _round6(x: float) -> float:
 
 
 def design_points(spec: Spec) -> list[dict]:
-    """The design's points (``{dotted key: value}``) in order, before seeds."""
+    """Return the design's points (``{dotted key: value}``) in order, before seeds."""
     if spec.design == 'grid':
         keys = list(spec.grid)
         return [dict(zip(keys, combo)) for combo in itertools.product(*spec.grid.values())]
@@ -321,7 +323,7 @@ def expand(spec: Spec) -> list[Case]:
     return cases
 
 
-# -- validation through the scenario loader --------------------------------------------------------
+# -- validation through the scenario loader -------------------------------------------------------
 
 def _scenario_key_of(detail: str) -> str | None:
     m = re.match(r'^(?:unknown |missing required )?key ([^\s:;]+)', detail)
@@ -330,7 +332,7 @@ def _scenario_key_of(detail: str) -> str | None:
 
 def _reword(spec: Spec, where: str, key: str | None, value, exc: backends.ScenarioInvalid
             ) -> SpecError:
-    """A loader error as one line naming the spec and its key, expected and found."""
+    """Reword a loader error as one line naming the spec and its key, expected and found."""
     detail = exc.detail
     skey = _scenario_key_of(detail)
     if key is not None and skey == key:
@@ -342,7 +344,8 @@ def _reword(spec: Spec, where: str, key: str | None, value, exc: backends.Scenar
 
 
 def resolve(spec: Spec, conditions=None, backend: str = 'runner') -> list[Case]:
-    """Validate every case through the scenario loader and key it.
+    """
+    Validate every case through the scenario loader and key it.
 
     Checks ``set`` alone, then each grid value (or sampled value) alone, then every
     combination, so that an error names the spec key that causes it.
@@ -351,6 +354,7 @@ def resolve(spec: Spec, conditions=None, backend: str = 'runner') -> list[Case]:
     ------
     SpecError
         One line: the spec file, the key (and case), expected and found.
+
     """
     try:
         backends.resolve_scenario(spec.base_path, nest(spec.set))

@@ -1,4 +1,5 @@
-"""Case records and the results table.  Pure (stdlib only).
+"""
+Case records and the results table.  Pure (stdlib only).
 
 Each finished case is one JSON file ``DIR/cases/<key>.json`` written atomically (a temp
 file in the same folder, fsync, rename), so a killed sweep leaves either the whole record
@@ -22,8 +23,8 @@ import csv
 import io
 import json
 import os
-import tempfile
 from pathlib import Path
+import tempfile
 
 RECORD_FORMAT = 1
 
@@ -107,7 +108,7 @@ def remove_stale_temps(cases_dir: Path) -> int:
 
 
 def columns(keys: list[str], records: list[dict], verdict_names: list[str]) -> list[str]:
-    """The header of results.csv (see the module docstring)."""
+    """Return the header of results.csv (see the module docstring)."""
     metric_cols = set()
     for r in records:
         metric_cols.update(flatten(r.get('metrics') or {}))
@@ -118,8 +119,11 @@ def columns(keys: list[str], records: list[dict], verdict_names: list[str]) -> l
 
 
 def row(record: dict, keys: list[str], verdict_names: list[str]) -> dict:
-    """One results.csv row (column -> value) of a case record (``params`` and ``seed``
-    as the current spec labels the case)."""
+    """
+    Return the results.csv row of a case record, column -> value.
+
+    ``params`` and ``seed`` as the current spec labels the case.
+    """
     out = {k: record['params'].get(k) for k in keys}
     out['seed'] = record['seed']
     out.update(flatten(record.get('metrics') or {}))
@@ -165,7 +169,7 @@ def read_csv(path: Path) -> tuple[list[str], list[dict]]:
 
 
 def to_number(text: str) -> float:
-    """A results.csv cell as a float: '' and text -> NaN, True/False -> 1/0."""
+    """Parse a results.csv cell as a float: '' and text -> NaN, True/False -> 1/0."""
     if text in ('True', 'False'):
         return 1.0 if text == 'True' else 0.0
     try:

@@ -1,27 +1,34 @@
-"""Mission evaluation: verdicts on crafted runs whose answers are known, the conditions file
-checks, and ``auv_evaluate`` on runner folders (exit 0 / 1 / 2)."""
+"""
+Mission evaluation: verdicts on crafted runs, conditions file checks, ``auv_evaluate``.
+
+Verdicts on crafted runs whose answers are known, the conditions file checks, and
+``auv_evaluate`` on runner folders (exit 0 / 1 / 2).
+"""
 
 import json
 import subprocess
 import sys
 
+from auv_analysis.metrics import compute_metrics, Histories
+from auv_sweep import backends
+from auv_sweep.conditions import ConditionsError, evaluate, parse_conditions
 import numpy as np
 import pytest
 import yaml
-
-from auv_analysis.metrics import Histories, compute_metrics
-from auv_sweep import backends
-from auv_sweep.conditions import ConditionsError, evaluate, parse_conditions
 
 DT = 0.5
 T = np.arange(0.0, 100.0 + DT / 2, DT)          # 201 samples
 
 
 def crafted(down=None) -> Histories:
-    """Target along +x at 1 m/s; lead 15 m behind it, 2.0 m off its track until t = 30 s
+    """
+    Build a crafted run whose verdicts are known.
+
+    Target along +x at 1 m/s; lead 15 m behind it, 2.0 m off its track until t = 30 s
     and 0.5 m after; auv1 3.0 m off its slot (0, +10) until t = 50 s, 0.2 m after; auv2 on
     its slot (0, -10).  Modes: track from 5 s (auv0), 6 s (auv1), 20 s (auv2).  ``down``:
-    (vehicle, t0, t1) not alive in [t0, t1)."""
+    (vehicle, t0, t1) not alive in [t0, t1).
+    """
     n = len(T)
     x = np.zeros((n, 3, 6))
     x[:, :, 0] = 1.0
@@ -134,21 +141,21 @@ def test_time_expressions_without_a_switch():
     ([{'metric': 'x', 'op': '<', 'value': 1}], 'conditions[0].name: expected a non-empty'),
     ([{'name': 'a', 'metric': 'x', 'op': '<', 'value': 1},
       {'name': 'a', 'metric': 'y', 'op': '<', 'value': 1}],
-     'conditions[1].name: expected a name used once, found \'a\''),
+     "conditions[1].name: expected a name used once, found 'a'"),
     ([{'name': 'a', 'op': '<', 'value': 1}], 'conditions[0] (a): expected exactly one of'),
     ([{'name': 'a', 'metric': 'x', 'op': '=<', 'value': 1}],
-     "conditions[0] (a).op: expected one of <, <=, >, >=, ==, !=, abs<"),
+     'conditions[0] (a).op: expected one of <, <=, >, >=, ==, !=, abs<'),
     ([{'name': 'a', 'metric': 'x', 'op': '<', 'value': 'big'}],
      "conditions[0] (a).value: expected a finite number for <, found 'big'"),
     ([{'name': 'a', 'series': 'lead_crosstrack', 'op': '<', 'value': 1}],
-     "conditions[0] (a).series: expected one of lead_along_offset_m"),
+     'conditions[0] (a).series: expected one of lead_along_offset_m'),
     ([{'name': 'a', 'series': 'mode', 'reach': 'tracking', 'by': 4}],
      "conditions[0] (a).reach: expected one of search, track, found 'tracking'"),
-    ([{'name': 'a', 'series': 'mode', 'reach': 'track'}], "conditions[0] (a).by: expected"),
+    ([{'name': 'a', 'series': 'mode', 'reach': 'track'}], 'conditions[0] (a).by: expected'),
     ([{'name': 'a', 'series': 'alive', 'op': '==', 'value': 1}],
      'conditions[0] (a).value: expected true or false, found 1'),
     ([{'name': 'a', 'series': 'slot_error_m', 'after': 'switch*2', 'op': '<', 'value': 1}],
-     "conditions[0] (a).after: expected a time in s or start | switch | end"),
+     'conditions[0] (a).after: expected a time in s or start | switch | end'),
     ([{'name': 'a', 'series': 'slot_error_m', 'op': '<', 'value': 1, 'fraction': 1.5}],
      'conditions[0] (a).fraction: expected a number in (0, 1], found 1.5'),
     ([{'name': 'a', 'series': 'lead_cross_offset_m', 'vehicles': 'wings', 'op': '<',
@@ -206,7 +213,7 @@ def test_auv_evaluate_bad_input_exits_2_with_one_line(tmp_path):
     bad.write_text('- {name: a, series: alive, op: "<", value: true}\n')
     proc = evaluate_cli(run, '--conditions', bad)
     assert proc.returncode == 2 and proc.stdout == ''
-    assert proc.stderr.strip() == (f"auv_evaluate: {bad}: conditions[0] (a).op: expected "
+    assert proc.stderr.strip() == (f'auv_evaluate: {bad}: conditions[0] (a).op: expected '
                                    f"'==' or '!=' for alive, found '<'")
     good = tmp_path / 'good.yaml'
     good.write_text(yaml.safe_dump([CONDITIONS[0]]))

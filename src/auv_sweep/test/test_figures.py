@@ -1,11 +1,14 @@
-"""Sweep figures for each design: heatmaps per pair of axes, line plots for one axis,
-scatter plots for samples (files written, cells computed from the rows)."""
+"""
+Sweep figures for each design: heatmaps, line plots, scatter plots.
 
-import numpy as np
-from matplotlib.image import imread
+Heatmaps per pair of axes, line plots for one axis, scatter plots for samples (files
+written, cells computed from the rows).
+"""
 
 from auv_sweep import figures
 from auv_sweep.spec import parse_spec
+from matplotlib.image import imread
+import numpy as np
 
 
 def rows_for(points, metric_of, seeds=(1, 2)):

@@ -1,21 +1,26 @@
-"""``--backend graph``: each case is one launcher run of the node graph (real processes,
-DDS, recorded bag), two at a time on domains claimed with lock files; its metrics, read
-from the bag, equal the monolithic runner's (target-frame errors to 1e-6), and
-``auv_evaluate`` gives a bag the verdicts the sweep recorded for it."""
+"""
+``--backend graph``: each case is one launcher run of the node graph.
+
+Each case is one launcher run of the node graph (real processes, DDS, recorded bag), two
+at a time on domains claimed with lock files; its metrics, read from the bag, equal the
+monolithic runner's (target-frame errors to 1e-6), and ``auv_evaluate`` gives a bag the
+verdicts the sweep recorded for it.
+"""
 
 import csv
 import json
 import math
+from pathlib import Path
 import re
 import subprocess
 import sys
-from pathlib import Path
 
 import pytest
 import yaml
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[3] / 'test'))   # test helpers
-from proc_utils import ros_env  # noqa: E402
+# must follow the sys.path set-up above, so it cannot take its sorted place
+from proc_utils import ros_env  # noqa: E402,I100
 
 pytestmark = pytest.mark.graph
 CONDITIONS = [

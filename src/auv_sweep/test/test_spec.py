@@ -1,17 +1,20 @@
-"""Sweep specs: structure checks, grid and sample expansion, validation through the scenario
-loader (one line naming the spec, the key, expected and found), and case keys."""
+"""
+Sweep specs: structure checks, grid and sample expansion, validation, case keys.
+
+Structure checks, grid and sample expansion, validation through the scenario loader (one
+line naming the spec, the key, expected and found), and case keys.
+"""
 
 import os
+from pathlib import Path
 import shutil
 import subprocess
 import sys
-from pathlib import Path
-
-import pytest
-import yaml
 
 from auv_sweep import spec as sp
 from auv_sweep.hashing import canonical, case_key
+import pytest
+import yaml
 
 WS = Path(__file__).resolve().parents[3]
 SCENARIO1 = WS / 'src' / 'auv_bringup' / 'config' / 'scenario1.yaml'
@@ -66,7 +69,7 @@ def test_seeds_only_design(tmp_path):
 def test_samples_are_seeded_stratified_and_in_range(tmp_path):
     body = {'base': 'scenario1', 'seeds': [1, 2],
             'samples': {'n': 20, 'seed': 7, 'ranges': {'formation.W': [6.0, 16.0],
-                                                        'sonar.ping_interval': [1, 4]}}}
+                                                       'sonar.ping_interval': [1, 4]}}}
     a = resolved(tmp_path, body)
     b = resolved(tmp_path, body)
     assert len(a) == 40
@@ -177,7 +180,8 @@ def test_canonical_json_normalises_numbers():
 
 def test_a_changed_base_invalidates_only_what_it_changes(tmp_path):
     shutil.copy(SCENARIO1, tmp_path / 'base.yaml')
-    shutil.copy(WS / 'src' / 'auv_dynamics_sim' / 'config' / 'remus100.yaml', tmp_path / 'remus100.yaml')
+    shutil.copy(WS / 'src' / 'auv_dynamics_sim' / 'config' / 'remus100.yaml',
+                tmp_path / 'remus100.yaml')
     body = {'base': 'base.yaml', 'set': {'acomms.enabled': True},
             'grid': {'acomms.modem_latency': [0.0, 1.0]}}
     keys = [c.key for c in resolved(tmp_path, body)]
@@ -198,7 +202,7 @@ def test_a_changed_base_invalidates_only_what_it_changes(tmp_path):
     # the vehicle parameter file's content is part of the key (params_file: beside the base)
     params = tmp_path / 'remus100.yaml'
     params.write_text(params.read_text() + '\n# edited\n')
-    assert not set(c.key for c in resolved(tmp_path, body)) & set(changed)
+    assert not {c.key for c in resolved(tmp_path, body)} & set(changed)
 
 
 def test_a_grid_value_changes_only_its_cases(tmp_path):

@@ -1,7 +1,10 @@
-"""The sweep as users run it (``auv_sweep`` processes): results identical serially, on a
-local Dask cluster and on an external scheduler with two workers (real ``dask scheduler``
-and ``dask worker`` processes on 127.0.0.1); resume after a real SIGKILL mid-run; the CSV
-layout; a second run computes nothing; a changed base recomputes only what it changes.
+"""
+The sweep as users run it (``auv_sweep`` processes).
+
+Results identical serially, on a local Dask cluster and on an external scheduler with two
+workers (real ``dask scheduler`` and ``dask worker`` processes on 127.0.0.1); resume after
+a real SIGKILL mid-run; the CSV layout; a second run computes nothing; a changed base
+recomputes only what it changes.
 
 Every process a test starts runs in its own session.  This module makes the test process
 a child subreaper (Linux ``PR_SET_CHILD_SUBREAPER``), so the Dask worker processes of a
@@ -13,17 +16,18 @@ import csv
 import ctypes
 import json
 import os
+from pathlib import Path
 import signal
 import subprocess
 import sys
 import time
-from pathlib import Path
 
 import pytest
 import yaml
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[3] / 'test'))   # test helpers
-from proc_utils import start_process  # noqa: E402
+# must follow the sys.path set-up above, so it cannot take its sorted place
+from proc_utils import start_process  # noqa: E402,I100
 
 WS = Path(__file__).resolve().parents[3]
 CONDITIONS = WS / 'src' / 'auv_sweep' / 'config' / 'sweeps' / 'conditions' / 'formation.yaml'
@@ -70,8 +74,12 @@ def session_members(sid: int) -> list[tuple[int, str, int]]:
 
 
 def reap_session(sid: int, grace: float = 20.0) -> list:
-    """Wait up to ``grace`` s for the session to end by itself, SIGKILL what is left, reap
-    our children in it; return what could not be reaped (must be empty)."""
+    """
+    Wait for the session to end, SIGKILL what is left, reap; return what is not reaped.
+
+    Wait up to ``grace`` s for the session to end by itself, SIGKILL what is left, reap
+    our children in it; return what could not be reaped (must be empty).
+    """
     deadline = time.monotonic() + grace
     while time.monotonic() < deadline and any(s != 'Z' for _, s, _ in session_members(sid)):
         time.sleep(0.05)
@@ -95,7 +103,7 @@ def reap_session(sid: int, grace: float = 20.0) -> list:
 
 
 def plain_env() -> dict:
-    """The test's environment without ROS variables (the runner backend needs none)."""
+    """Return the test's environment without ROS variables (the runner backend needs none)."""
     env = {k: v for k, v in os.environ.items() if not k.startswith(('ROS_', 'RMW_'))}
     env['PYTHONUNBUFFERED'] = '1'
     return env
@@ -215,7 +223,7 @@ def test_local_cluster_gives_the_serial_results(serial, spec_file, tmp_path):
 
 
 def test_external_scheduler_with_two_workers_gives_the_serial_results(serial, spec_file,
-                                                                    tmp_path):
+                                                                      tmp_path):
     dask = Path(sys.executable).parent / 'dask'
     sched_file = tmp_path / 'scheduler.json'
     env = plain_env()

@@ -1,4 +1,5 @@
-"""Target state estimation from sonar contacts (pure, no ROS).
+"""
+Target state estimation from sonar contacts (pure, no ROS).
 
 Two methods, chosen by :class:`EstimatorConfig` ``method``:
 
@@ -27,9 +28,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 import math
 
-import numpy as np
-
 from auv_common.core.frames import Contact  # noqa: F401 (re-exported: the planner's input)
+import numpy as np
 
 __all__ = [
     'Contact', 'TargetEstimate', 'EstimatorConfig', 'validate_estimator',
@@ -44,7 +44,8 @@ _MIN_SPEED_FOR_HEADING = 1e-9
 
 @dataclass(frozen=True, eq=False)
 class TargetEstimate:
-    """A target estimate valid at ``stamp``.
+    """
+    A target estimate valid at ``stamp``.
 
     Attributes
     ----------
@@ -62,6 +63,7 @@ class TargetEstimate:
     cov : numpy.ndarray (4, 4) or None
         Covariance over ``[x, y, vx, vy]`` (m^2, m^2/s, m^2/s^2) from the Kalman filter;
         None for the finite-difference method.  Read-only.
+
     """
 
     stamp: float
@@ -81,15 +83,19 @@ class TargetEstimate:
 
     @property
     def position_std(self) -> float | None:
-        """1-sigma position uncertainty (m): sqrt of the largest eigenvalue of the position
-        block of ``cov``; None without a covariance (finite-difference estimates)."""
+        """
+        Return the 1-sigma position uncertainty (m).
+
+        The sqrt of the largest eigenvalue of the position block of ``cov``; None without
+        a covariance (finite-difference estimates).
+        """
         if self.cov is None:
             return None
         return float(math.sqrt(max(0.0, float(np.linalg.eigvalsh(self.cov[:2, :2])[-1]))))
 
     @property
     def velocity_known(self) -> bool:
-        """True when ``speed`` is known (heading may still be None for speed 0)."""
+        """Return True when ``speed`` is known (heading may still be None for speed 0)."""
         return self.speed is not None
 
     @property
@@ -100,7 +106,8 @@ class TargetEstimate:
         return self.speed * math.cos(self.heading), self.speed * math.sin(self.heading)
 
     def extrapolate(self, t: float, q: float = 0.0) -> 'TargetEstimate':
-        """The estimate moved to time ``t`` at constant velocity (position only if unknown).
+        """
+        Return the estimate moved to time ``t`` at constant velocity (position only if unknown).
 
         The covariance, if any, is propagated with the constant-velocity model and
         process noise density ``q`` (m^2/s^3) over ``t - stamp``.
@@ -118,7 +125,8 @@ class TargetEstimate:
 
 @dataclass(frozen=True)
 class EstimatorConfig:
-    """Parameters of the target estimator.
+    """
+    Parameters of the target estimator.
 
     Attributes
     ----------
@@ -140,6 +148,7 @@ class EstimatorConfig:
     init_vel_std : float
         Kalman: prior standard deviation (m/s) of each velocity component at the first
         contact.
+
     """
 
     method: str = 'finite_difference'
@@ -172,7 +181,8 @@ def validate_estimator(cfg: EstimatorConfig) -> EstimatorConfig:
 
 def polar_measurement_cov(rng: float, phi_true: float, range_std: float, bearing_std: float,
                           min_std: float = 0.0) -> np.ndarray:
-    """Cartesian covariance (2x2, m^2) of a position measured by range and bearing.
+    """
+    Cartesian covariance (2x2, m^2) of a position measured by range and bearing.
 
     Linearised: along the line of sight the std is ``range_std``, across it
     ``rng * bearing_std``; each is floored at ``min_std``.
@@ -218,7 +228,8 @@ def _heading_speed(vx: float, vy: float) -> tuple[float | None, float]:
 
 
 class TargetEstimator:
-    """Target position/velocity estimator fed with contact positions in ``map``.
+    """
+    Target position/velocity estimator fed with contact positions in ``map``.
 
     Parameters
     ----------
@@ -229,6 +240,7 @@ class TargetEstimator:
     -----
     ``update`` must be called with non-decreasing stamps (``ValueError`` otherwise).
     Two updates with the same stamp: the later position replaces the earlier one.
+
     """
 
     def __init__(self, cfg: EstimatorConfig | None = None):
@@ -245,7 +257,7 @@ class TargetEstimator:
 
     @property
     def has_contact(self) -> bool:
-        """True once at least one contact has been received."""
+        """Return True once at least one contact has been received."""
         return self.n_updates > 0
 
     @property
@@ -257,7 +269,8 @@ class TargetEstimator:
 
     def update(self, contact_xy: tuple[float, float], stamp: float,
                meas_cov: np.ndarray | None = None) -> None:
-        """Add a measured target position.
+        """
+        Add a measured target position.
 
         Parameters
         ----------
@@ -269,6 +282,7 @@ class TargetEstimator:
         meas_cov : numpy.ndarray (2, 2), optional
             Kalman only: measurement covariance (m^2); default isotropic
             ``max(range_noise_std, min_meas_std)^2``.
+
         """
         last = self.last_stamp
         if last is not None and stamp < last:
@@ -347,7 +361,8 @@ class TargetEstimator:
         return self.predict(self.last_stamp)
 
     def predict(self, t: float) -> TargetEstimate | None:
-        """Estimate at time ``t`` (s), predicted at constant velocity; None before any contact.
+        """
+        Estimate at time ``t`` (s), predicted at constant velocity; None before any contact.
 
         Does not change the estimator.  For ``'kalman'`` the returned covariance grows
         with ``t - last contact`` (coasting).
@@ -377,8 +392,12 @@ class TargetEstimator:
 
 
 def covariance_defect(cov) -> str | None:
-    """Why a received estimate covariance is unusable: 'nan' (non-finite entries),
-    'bad_cov' (not symmetric positive semi-definite, to a relative 1e-6 / 1e-9), or None."""
+    """
+    Return why a received estimate covariance is unusable, or None.
+
+    'nan' (non-finite entries), 'bad_cov' (not symmetric positive semi-definite, to a
+    relative 1e-6 / 1e-9), or None.
+    """
     c = np.asarray(cov, dtype=float)
     if not np.all(np.isfinite(c)):
         return 'nan'

@@ -1,4 +1,5 @@
-"""Formation shapes and slot assignment, thesis chapter 5 (pure, no ROS).
+"""
+Formation shapes and slot assignment, thesis chapter 5 (pure, no ROS).
 
 A :class:`Formation` is a list of slots ``(along, cross)`` in metres in the formation
 frame: x along the formation heading (forward positive), y to port.  Slot 0 is the lead
@@ -40,7 +41,8 @@ SLOT_POLICIES = ('index', 'nearest')
 
 @dataclass(frozen=True)
 class Formation:
-    """A named set of slots.
+    """
+    A named set of slots.
 
     Attributes
     ----------
@@ -50,6 +52,7 @@ class Formation:
         ``(along, cross)`` offsets (m) from the lead in the formation frame; slot 0 must
         be ``(0, 0)``; slots must be distinct and finite.  A list is accepted and stored
         as a tuple.
+
     """
 
     name: str
@@ -104,7 +107,8 @@ def _rank_side(k: int) -> tuple[int, float]:
 
 
 def search_triangle(n: int, along: float, cross: float, name: str = 'search') -> Formation:
-    """Search formation of Fig 5.1: a V (triangle) with the lead at the apex in front.
+    """
+    Return the search formation of Fig 5.1: a V (triangle), the lead at the apex in front.
 
     Slot ``k >= 1`` has rank ``m = (k + 1) // 2`` and sits ``m * along`` behind the lead
     and ``m * cross`` to port (odd k) or starboard (even k): slots are
@@ -118,6 +122,9 @@ def search_triangle(n: int, along: float, cross: float, name: str = 'search') ->
         Longitudinal spacing (m, >= 0; 0 gives a line abreast).
     cross : float
         Lateral spacing (m, > 0).
+    name : str
+        Name of the formation (also in the error messages).
+
     """
     n = _check_n(n)
     if not (math.isfinite(along) and along >= 0.0):
@@ -134,7 +141,8 @@ def search_triangle(n: int, along: float, cross: float, name: str = 'search') ->
 
 
 def line_abreast(n: int, spacing: float, name: str = 'track') -> Formation:
-    """Tracking formation of Fig 5.2: line abreast, perpendicular to the formation heading.
+    """
+    Tracking formation of Fig 5.2: line abreast, perpendicular to the formation heading.
 
     Slots ``(0, 0), (0, +W), (0, -W), (0, +2W), (0, -2W), ...`` (W = ``spacing`` m, > 0):
     the vehicles alternate port/starboard, so the line is ``..., -2W, -W, 0, +W, +2W, ...``
@@ -152,7 +160,8 @@ def line_abreast(n: int, spacing: float, name: str = 'track') -> Formation:
 
 
 def assign_slots(alive_indices: Iterable[int]) -> dict[int, int]:
-    """Slot of every alive vehicle: ``{vehicle index: slot index}``.
+    """
+    Slot of every alive vehicle: ``{vehicle index: slot index}``.
 
     The lowest alive index is the lead (slot 0); the others take slots 1, 2, ... in index
     order.  Raises ``ValueError`` for a negative or non-integer index.
@@ -167,7 +176,8 @@ def assign_slots(alive_indices: Iterable[int]) -> dict[int, int]:
 
 def reform_slots(formation: Formation, alive_indices: Iterable[int],
                  policy: str = 'index') -> dict[int, tuple[int, bool]]:
-    """Slot of every alive vehicle under a re-forming policy (see the module docstring).
+    """
+    Slot of every alive vehicle under a re-forming policy (see the module docstring).
 
     Parameters
     ----------
@@ -186,6 +196,7 @@ def reform_slots(formation: Formation, alive_indices: Iterable[int],
     dict int -> (int, bool)
         ``{vehicle: (slot k, mirrored)}``; the offset is ``formation.slots[k]`` with the
         cross offset negated when ``mirrored``.  The lowest alive index has slot 0.
+
     """
     if policy not in SLOT_POLICIES:
         raise ValueError(f'reform_slots policy: expected one of {SLOT_POLICIES}, '

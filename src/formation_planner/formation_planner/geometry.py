@@ -1,4 +1,5 @@
-"""Target and formation geometry of the thesis, chapters 3 and 5 (pure, no ROS).
+r"""
+Target and formation geometry of the thesis, chapters 3 and 5 (pure, no ROS).
 
 Frames and conventions
 ----------------------
@@ -22,7 +23,7 @@ angle, so every ``atan(dy/dx)`` of the thesis is read here as ``atan2(dy, dx)``,
 is correct in all four quadrants.
 
 *The dots.*  The left-hand sides of (6.4)-(6.7) and (8.1)-(8.6) carry a dot
-(``\\dot x_lead``) but the right-hand sides are positions and angles, not rates; the
+(``\dot x_lead``) but the right-hand sides are positions and angles, not rates; the
 dots are typesetting debris and the equations define reference *positions/headings*.
 
 *The wings, (8.4)-(8.6), are garbled.*  As printed::
@@ -62,7 +63,7 @@ from __future__ import annotations
 import math
 
 from auv_common.core.frames import (base_link_to_contact, contact_from_target,  # noqa: F401
-                                     contact_to_base_link, target_from_contact)
+                                    contact_to_base_link, target_from_contact)
 from auv_common.core.util import wrap_scalar
 
 __all__ = [
@@ -75,7 +76,8 @@ __all__ = [
 
 def los_angle(x_from: float, y_from: float, x_to: float, y_to: float,
               default: float = 0.0) -> float:
-    """Line-of-sight angle (rad, (-pi, pi]) from one point to another in ``map``.
+    """
+    Line-of-sight angle (rad, (-pi, pi]) from one point to another in ``map``.
 
     The ``atan(dy/dx)`` of eqs (6.6), (6.12), (8.3), read as ``atan2(dy, dx)``.
     ``default`` is returned when the two points coincide (the angle is undefined).
@@ -89,7 +91,8 @@ def los_angle(x_from: float, y_from: float, x_to: float, y_to: float,
 
 def lead_reference(xt: float, yt: float, X_lead: float, Y_lead: float,
                    L: float) -> tuple[float, float, float]:
-    """Reference of the formation lead, eqs (8.1)-(8.3) (same as (6.6)-(6.7)).
+    """
+    Return the reference of the formation lead, eqs (8.1)-(8.3) (same as (6.6)-(6.7)).
 
     The point at distance ``L`` short of the target on the line of sight from the lead::
 
@@ -111,6 +114,7 @@ def lead_reference(xt: float, yt: float, X_lead: float, Y_lead: float,
     -------
     (x_ref, y_ref, psi_ref) : tuple of float
         m, m, rad in (-pi, pi].  If the lead is exactly on the target, theta = 0.
+
     """
     theta = los_angle(X_lead, Y_lead, xt, yt)
     return xt - L * math.cos(theta), yt - L * math.sin(theta), theta
@@ -118,7 +122,8 @@ def lead_reference(xt: float, yt: float, X_lead: float, Y_lead: float,
 
 def slot_reference(anchor_x: float, anchor_y: float, heading: float, along: float,
                    cross: float) -> tuple[float, float]:
-    """Position of a formation slot: ``anchor + R(heading) [along, cross]``.
+    """
+    Position of a formation slot: ``anchor + R(heading) [along, cross]``.
 
     Parameters
     ----------
@@ -133,6 +138,7 @@ def slot_reference(anchor_x: float, anchor_y: float, heading: float, along: floa
     -------
     (x, y) : tuple of float
         ``x = ax + along cos h - cross sin h``, ``y = ay + along sin h + cross cos h``.
+
     """
     c = math.cos(heading)
     s = math.sin(heading)
@@ -142,7 +148,8 @@ def slot_reference(anchor_x: float, anchor_y: float, heading: float, along: floa
 def wing_reference(X_lead: float, Y_lead: float, xt: float, yt: float,
                    target_heading: float | None, along: float,
                    cross: float) -> tuple[float, float, float]:
-    """Reference position and heading of a wing vehicle: the reading of (8.4)-(8.6).
+    """
+    Return the reference position and heading of a wing vehicle: the reading of (8.4)-(8.6).
 
     See the module docstring for why the printed equations cannot be used as they stand.
     The slot frame is aligned with the target heading, anchored at the lead::
@@ -158,6 +165,7 @@ def wing_reference(X_lead: float, Y_lead: float, xt: float, yt: float,
     -------
     (x_ref, y_ref, psi_ref) : tuple of float
         m, m, rad.
+
     """
     los = los_angle(X_lead, Y_lead, xt, yt,
                     default=0.0 if target_heading is None else target_heading)
@@ -168,7 +176,8 @@ def wing_reference(X_lead: float, Y_lead: float, xt: float, yt: float,
 
 def lookahead_heading(X: float, Y: float, x_ref: float, y_ref: float, heading: float,
                       lookahead: float, default: float = 0.0) -> float:
-    """Desired heading (rad) toward the reference point moved ahead along ``heading``.
+    """
+    Desired heading (rad) toward the reference point moved ahead along ``heading``.
 
     Our reading of eq (6.12), ``psi_des = atan(y_error / x_error)``, with a look-ahead
     distance D (m) so that the law stays defined on the reference point:
@@ -192,13 +201,15 @@ def search_path_point(x0: float, y0: float, heading: float, speed: float,
 
 def tracking_errors(X: float, Y: float, psi: float, X_des: float, Y_des: float,
                     psi_des: float) -> tuple[float, float, float, float]:
-    """Errors of a vehicle against its reference, eqs (6.8)-(6.11).
+    """
+    Errors of a vehicle against its reference, eqs (6.8)-(6.11).
 
     Returns
     -------
     (x_error, y_error, psi_error, range_error) : tuple of float
         ``x_des - x`` (6.8), ``y_des - y`` (6.9), ``wrap(psi_des - psi)`` (6.10, wrapped
         to (-pi, pi]) and ``sqrt(x_error^2 + y_error^2)`` (6.11); m, m, rad, m.
+
     """
     ex = X_des - X
     ey = Y_des - Y
@@ -211,7 +222,8 @@ def range_error(X: float, Y: float, X_des: float, Y_des: float) -> float:
 
 
 def cte_heading(x_error: float, y_error: float, default: float = 0.0) -> float:
-    """Heading (rad) that points at the reference point, eq (6.12) read with atan2.
+    """
+    Heading (rad) that points at the reference point, eq (6.12) read with atan2.
 
     ``default`` is returned when both errors are zero.
     """

@@ -1,4 +1,5 @@
-r"""Guidance in a current: integral line-of-sight (ILOS) for the planner's headings (no ROS).
+r"""
+Guidance in a current: integral line-of-sight (ILOS) for the planner's headings (no ROS).
 
 Why
 ---
@@ -55,7 +56,8 @@ LAWS = ('lookahead', 'ilos')
 
 @dataclass(frozen=True)
 class GuidanceConfig:
-    """Heading law of the planner.
+    """
+    Heading law of the planner.
 
     Attributes
     ----------
@@ -71,6 +73,7 @@ class GuidanceConfig:
         m, the integral runs only while ``|y_e| <= band`` (conditional integration,
         anti-windup: a large offset is a transient the LOS law handles, e.g. a vehicle
         catching up, not a crab to learn); ``math.inf``: always.
+
     """
 
     law: str = 'lookahead'
@@ -94,7 +97,8 @@ def validate_guidance(cfg: GuidanceConfig) -> GuidanceConfig:
 
 
 def cross_track_error(X: float, Y: float, px: float, py: float, h: float) -> float:
-    """Cross-track error (m) of ``(X, Y)`` from the path through ``(px, py)`` along ``h``.
+    """
+    Cross-track error (m) of ``(X, Y)`` from the path through ``(px, py)`` along ``h``.
 
     ``y_e = -(X - px) sin h + (Y - py) cos h``: positive to port (left) of the path.
     """
@@ -102,7 +106,8 @@ def cross_track_error(X: float, Y: float, px: float, py: float, h: float) -> flo
 
 
 class ILOS:
-    """The ILOS integral of one vehicle's planner.
+    """
+    The ILOS integral of one vehicle's planner.
 
     Parameters
     ----------
@@ -114,6 +119,7 @@ class ILOS:
     ----------
     y_int : float
         s, the integral state.
+
     """
 
     def __init__(self, cfg: GuidanceConfig) -> None:
@@ -130,7 +136,8 @@ class ILOS:
 
     def aim(self, t: float, key, X: float, Y: float, px: float, py: float,
             h: float | None, delta: float) -> tuple[float, float]:
-        """The path point to steer at, shifted across the path by ``kappa y_int``.
+        """
+        Return the path point to steer at, shifted across the path by ``kappa y_int``.
 
         Parameters
         ----------
@@ -151,6 +158,7 @@ class ILOS:
         -------
         (float, float)
             ``(px, py) - kappa y_int (-sin h, cos h)``, m.
+
         """
         if not self.on or h is None or not delta > 0.0:
             return px, py

@@ -1,4 +1,5 @@
-"""Foxglove / RViz markers of one planner: where it steers and what it knows (ROS shell).
+"""
+Foxglove / RViz markers of one planner: where it steers and what it knows (ROS shell).
 
 ``/auvN/formation/markers`` (visualization_msgs/MarkerArray, frame ``map``, every
 ``viz_period`` steps): the reference point (a sphere, green in track mode, grey while

@@ -1,4 +1,5 @@
-"""Search / track mode machine of one vehicle, thesis section 5.2 (pure, no ROS).
+"""
+Search / track mode machine of one vehicle, thesis section 5.2 (pure, no ROS).
 
 Every vehicle starts in ``'search'``.  "Once a target vehicle has been detected within
 the range of any one of the AUVs in the search formation, a tracking mode will be
@@ -19,7 +20,8 @@ MODES = (SEARCH, TRACK)
 
 
 class ModeMachine:
-    """Latched search -> track switch.
+    """
+    Latched search -> track switch.
 
     Attributes
     ----------
@@ -30,6 +32,7 @@ class ModeMachine:
     reason : str or None
         Why it switched: ``'own detection'``, ``'peer 2 reports track'`` or
         ``'peer 2 relays a target estimate'``.
+
     """
 
     def __init__(self):
@@ -44,10 +47,13 @@ class ModeMachine:
     def update(self, t: float, own_detection: bool = False,
                peers_tracking: Iterable[int] = (),
                peers_with_target: Iterable[int] = ()) -> bool:
-        """Advance the machine at time ``t`` (s); return True if it switched now.
+        """
+        Advance the machine at time ``t`` (s); return True if it switched now.
 
         Parameters
         ----------
+        t : float
+            Time of this update, s.
         own_detection : bool
             This vehicle has a sonar contact (now or earlier).
         peers_tracking : iterable of int
@@ -57,6 +63,7 @@ class ModeMachine:
 
         The first applicable reason wins, in the order own detection, lowest peer in
         track mode, lowest peer relaying an estimate.
+
         """
         if self.mode == TRACK:
             return False

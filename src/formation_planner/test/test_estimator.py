@@ -2,13 +2,12 @@
 
 import math
 
+from formation_planner.estimator import (
+    Contact, EstimatorConfig, polar_measurement_cov, TargetEstimate, TargetEstimator,
+    validate_estimator)
 import numpy as np
 from numpy.testing import assert_allclose
 import pytest
-
-from formation_planner.estimator import (
-    Contact, EstimatorConfig, TargetEstimate, TargetEstimator, polar_measurement_cov,
-    validate_estimator)
 
 VX, VY = 1.2, -0.5
 X0, Y0 = 3.0, -4.0
@@ -77,13 +76,13 @@ def test_decreasing_stamp_rejected():
 
 
 @pytest.mark.parametrize('kwargs, match', [
-    (dict(method='ekf'), "estimator.method.*'ekf'"),
-    (dict(fd_baseline=0), 'fd_baseline.*found 0'),
-    (dict(fd_baseline=1.5), 'fd_baseline.*found 1.5'),
-    (dict(q=-1.0), 'estimator.q.*>= 0.*found -1.0'),
-    (dict(min_meas_std=0.0), 'min_meas_std.*> 0.*found 0.0'),
-    (dict(range_noise_std=float('nan')), 'range_noise_std'),
-    (dict(init_vel_std=float('inf')), 'init_vel_std'),
+    ({'method': 'ekf'}, "estimator.method.*'ekf'"),
+    ({'fd_baseline': 0}, 'fd_baseline.*found 0'),
+    ({'fd_baseline': 1.5}, 'fd_baseline.*found 1.5'),
+    ({'q': -1.0}, 'estimator.q.*>= 0.*found -1.0'),
+    ({'min_meas_std': 0.0}, 'min_meas_std.*> 0.*found 0.0'),
+    ({'range_noise_std': float('nan')}, 'range_noise_std'),
+    ({'init_vel_std': float('inf')}, 'init_vel_std'),
 ])
 def test_estimator_config_errors(kwargs, match):
     with pytest.raises(ValueError, match=match):

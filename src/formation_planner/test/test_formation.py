@@ -1,10 +1,9 @@
 """Formation shapes and slot assignment (thesis Figs 5.1, 5.2)."""
 
+from formation_planner.formation import assign_slots, Formation, line_abreast, search_triangle
 import numpy as np
 from numpy.testing import assert_allclose
 import pytest
-
-from formation_planner.formation import Formation, assign_slots, line_abreast, search_triangle
 
 
 def test_search_triangle_hand_case():

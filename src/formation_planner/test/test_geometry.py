@@ -2,10 +2,9 @@
 
 import math
 
+from formation_planner import geometry as g
 from numpy.testing import assert_allclose
 import pytest
-
-from formation_planner import geometry as g
 
 D = math.radians
 
@@ -140,7 +139,6 @@ def test_cte_heading_and_los_defaults():
 def test_search_path_point():
     assert_allclose(g.search_path_point(5.0, -1.0, D(90), 1.5, 10.0), (5.0, 14.0), atol=1e-12)
     assert_allclose(g.search_path_point(0.0, 0.0, D(30), 2.0, 0.0), (0.0, 0.0))
-
 
 
 @pytest.mark.parametrize('X, Y, xr, yr, heading_deg, D, expected_deg', [

@@ -2,14 +2,13 @@
 
 import math
 
+from formation_planner.geometry import contact_from_target, lookahead_heading
+from formation_planner.guidance import (cross_track_error, GuidanceConfig, ILOS,
+                                        validate_guidance)
+from formation_planner.planner import Contact, FormationPlanner, PlannerConfig
 import numpy as np
 from numpy.testing import assert_allclose
 import pytest
-
-from formation_planner.guidance import (GuidanceConfig, ILOS, cross_track_error,
-                                        validate_guidance)
-from formation_planner.geometry import contact_from_target, lookahead_heading
-from formation_planner.planner import Contact, FormationPlanner, PlannerConfig
 
 ILOS_ON = GuidanceConfig(law='ilos', kappa=1.0, band=math.inf)
 
@@ -28,8 +27,12 @@ def test_lookahead_law_leaves_the_aim_point_alone():
 
 
 def test_integral_update_is_borhaugs_ilos():
-    """y_int[k+1] = y_int[k] + dt Delta y_e / (Delta^2 + (y_e + kappa y_int)^2); the aim
-    moves kappa y_int to starboard of the path for a vehicle to port of it."""
+    """
+    The integral update is Borhaug's ILOS; the aim shifts to starboard for a port offset.
+
+    y_int[k+1] = y_int[k] + dt Delta y_e / (Delta^2 + (y_e + kappa y_int)^2); the aim
+    moves kappa y_int to starboard of the path for a vehicle to port of it.
+    """
     g = ILOS(GuidanceConfig(law='ilos', kappa=0.5, band=math.inf))
     D = 10.0
     assert g.aim(0.0, 'k', 0.0, 2.0, 5.0, 0.0, 0.0, D) == (5.0, 0.0)   # y_int = 0 at first
@@ -58,8 +61,11 @@ def test_band_and_bound():
 
 
 def _kinematic_run(guide: ILOS, U=1.5, Vc=0.3, D=15.0, dt=0.1, t_end=600.0):
-    """A vehicle whose heading is exactly the law's, at speed U through a current Vc
-    across a path along +X: returns its final cross-track error."""
+    """
+    Run a vehicle that steers exactly the law's heading; return its final cross-track error.
+
+    The vehicle moves at speed U through a current Vc across a path along +X.
+    """
     x, y = 0.0, 5.0
     for k in range(int(t_end / dt)):
         ax, ay = guide.aim(k * dt, 'k', x, y, x, 0.0, 0.0, D)     # path point abeam
@@ -70,8 +76,12 @@ def _kinematic_run(guide: ILOS, U=1.5, Vc=0.3, D=15.0, dt=0.1, t_end=600.0):
 
 
 def test_plain_los_leaves_the_textbook_offset_and_ilos_removes_it():
-    """LOS in a cross current V_c settles at y = Delta V_c / sqrt(U^2 - V_c^2) (3.062 m for
-    U = 1.5, V_c = 0.3, Delta = 15 m); ILOS drives it to zero (Borhaug et al. 2008)."""
+    """
+    Plain LOS leaves the textbook offset in a cross current; ILOS removes it.
+
+    LOS in a cross current V_c settles at y = Delta V_c / sqrt(U^2 - V_c^2) (3.062 m for
+    U = 1.5, V_c = 0.3, Delta = 15 m); ILOS drives it to zero (Borhaug et al. 2008).
+    """
     y_los = _kinematic_run(ILOS(GuidanceConfig()))
     assert_allclose(y_los, 15.0 * 0.3 / math.sqrt(1.5 ** 2 - 0.3 ** 2), rtol=1e-6)
     y_ilos = _kinematic_run(ILOS(GuidanceConfig(law='ilos', kappa=0.4, band=math.inf)))
@@ -79,10 +89,10 @@ def test_plain_los_leaves_the_textbook_offset_and_ilos_removes_it():
 
 
 @pytest.mark.parametrize('kw, msg', [
-    (dict(law='alos'), r"planner.guidance.law: expected one of \['lookahead', 'ilos'\]"),
-    (dict(kappa=0.0), r'planner.guidance.kappa: expected a finite number > 0'),
-    (dict(max_correction=2.0), r'planner.guidance.max_correction: expected < pi/2 rad'),
-    (dict(band=-1.0), r'planner.guidance.band: expected a number > 0'),
+    ({'law': 'alos'}, r"planner.guidance.law: expected one of \['lookahead', 'ilos'\]"),
+    ({'kappa': 0.0}, r'planner.guidance.kappa: expected a finite number > 0'),
+    ({'max_correction': 2.0}, r'planner.guidance.max_correction: expected < pi/2 rad'),
+    ({'band': -1.0}, r'planner.guidance.band: expected a number > 0'),
 ])
 def test_bad_guidance_configs(kw, msg):
     with pytest.raises(ValueError, match=msg):
@@ -92,11 +102,15 @@ def test_bad_guidance_configs(kw, msg):
 
 
 def test_planner_hook_wing_and_lead():
-    """The target on +X at 1.5 m/s along y = 0; the lead 0.4 m to port of the target's track,
+    """
+    ILOS turns the lead and a wing (0.4 m to port) to starboard; the lookahead law does not.
+
+    The target on +X at 1.5 m/s along y = 0; the lead 0.4 m to port of the target's track,
     the wing 0.4 m to port of its slot line (10 m to port of the lead): with ILOS their
     headings turn to starboard step by step, by the integral's shift; with the lookahead
     law they do not; at the first step the two laws agree bit for bit (the lead's path, the
-    target's track, is known from the second contact on)."""
+    target's track, is known from the second contact on).
+    """
     outs = {}
     for law in ('lookahead', 'ilos'):
         g = GuidanceConfig(law=law, kappa=1.0, band=math.inf)

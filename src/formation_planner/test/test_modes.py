@@ -1,8 +1,7 @@
 """The latched search -> track mode machine."""
 
+from formation_planner.modes import ModeMachine, SEARCH, TRACK
 import pytest
-
-from formation_planner.modes import SEARCH, TRACK, ModeMachine
 
 
 def test_starts_in_search_and_stays_without_reason():
@@ -25,10 +24,10 @@ def test_own_detection_switches_and_latches():
 
 
 @pytest.mark.parametrize('kwargs, reason', [
-    (dict(peers_tracking=[2, 1]), 'peer 1 reports track'),
-    (dict(peers_with_target={3}), 'peer 3 relays a target estimate'),
-    (dict(peers_tracking=[2], peers_with_target=[1]), 'peer 2 reports track'),
-    (dict(own_detection=True, peers_tracking=[0]), 'own detection'),
+    ({'peers_tracking': [2, 1]}, 'peer 1 reports track'),
+    ({'peers_with_target': {3}}, 'peer 3 relays a target estimate'),
+    ({'peers_tracking': [2], 'peers_with_target': [1]}, 'peer 2 reports track'),
+    ({'own_detection': True, 'peers_tracking': [0]}, 'own detection'),
 ])
 def test_peer_reports_switch(kwargs, reason):
     m = ModeMachine()

@@ -1,4 +1,5 @@
-"""Serialized messages for the target node (pure module, no ROS import).
+"""
+Serialized messages for the target node (pure module, no ROS import).
 
 * ``/target/odom`` (nav_msgs/Odometry, ground truth): frame ``map``, child ``target``,
   pose ``(x, y, 0)`` with heading ``psi`` as a quaternion about z, ``twist.linear.x`` =
@@ -12,11 +13,11 @@
 
 from __future__ import annotations
 
-from auv_common.core.codecs import OdomCodec, odom_fields, quat_to_yaw, yaw_to_quat
+from auv_common.core.codecs import odom_fields, OdomCodec, quat_to_yaw, yaw_to_quat
 
 
 def raw_odom_pose(buf: bytes) -> tuple[float, float, float]:
-    """Serialized Odometry -> ``(X, Y, psi)``."""
+    """Decode a serialized Odometry to ``(X, Y, psi)``."""
     d = odom_fields(buf)
     return d[0], d[1], quat_to_yaw(d[5], d[6])
 

@@ -1,4 +1,5 @@
-"""Target motion models (pure, no ROS): constant course, one turn, waypoints.
+"""
+Target motion models (pure, no ROS): constant course, one turn, waypoints.
 
 The target is a kinematic point moving at constant speed with a heading whose rate is
 bounded (thesis section 6.4: "There must be some length of time in which the heading is
@@ -41,7 +42,8 @@ _EPS_PSI = 1e-12       # rad: heading reached
 
 @dataclass(frozen=True)
 class TargetConfig:
-    """Target motion parameters.
+    """
+    Target motion parameters.
 
     Attributes
     ----------
@@ -63,6 +65,7 @@ class TargetConfig:
         ``'waypoints'``: positions (m) visited in order.
     waypoint_radius : float
         Acceptance radius of a waypoint (m, > 0).
+
     """
 
     x0: float = 0.0
@@ -117,7 +120,8 @@ def _wrap(a: float) -> float:
 
 
 class TargetModel:
-    """Kinematic target; ``step(dt)`` advances it, ``state`` reads it.
+    """
+    Kinematic target; ``step(dt)`` advances it, ``state`` reads it.
 
     Attributes
     ----------
@@ -127,6 +131,7 @@ class TargetModel:
         Heading rate (rad/s) of the last piece of the last step (for odometry).
     waypoint_index : int
         Index of the current waypoint (``len(waypoints)`` when all were reached).
+
     """
 
     def __init__(self, cfg: TargetConfig):

@@ -1,4 +1,5 @@
-"""Parameters of the target node: specs and builder (pure, no ROS).
+"""
+Parameters of the target node: specs and builder (pure, no ROS).
 
 ``/target_sim`` flat dict (:data:`SPECS`) -> ``(TargetConfig, SonarConfig, seed,
 n_vehicles)`` (:func:`build`).  Headings in rad, turn rate in rad/s, waypoints as a
@@ -9,11 +10,10 @@ core's ``TargetConfig.mode``; ``mode`` here is the time mode, as on every node).
 from __future__ import annotations
 
 from dataclasses import dataclass
+import math
 from typing import Any
 
-import math
-
-from auv_common.core.params_spec import TIME_SPECS, flat_pairs
+from auv_common.core.params_spec import flat_pairs, TIME_SPECS
 from auv_common.core.params_spec import ParamSpec, validate_flat
 
 SPECS = [
@@ -56,12 +56,14 @@ class TargetNodeConfig:
 
 
 def build(flat: dict, source: str = 'target_sim') -> TargetNodeConfig:
-    """Flat dict -> :class:`TargetNodeConfig` (validated).
+    """
+    Flat dict -> :class:`TargetNodeConfig` (validated).
 
     Raises
     ------
     ValueError
         One line naming the parameter.
+
     """
     from target_sim.motion import TargetConfig, validate_target
     from target_sim.sonar import SonarConfig, validate_sonar

@@ -1,4 +1,5 @@
-"""Sonar contact model (pure, no ROS).
+"""
+Sonar contact model (pure, no ROS).
 
 The thesis assumes "that this information [range and relative bearing] is available to
 each tracking vehicle" (section 3.1) once the target is within the detection range of
@@ -18,17 +19,17 @@ from dataclasses import dataclass
 import math
 from numbers import Integral, Real
 
-import numpy as np
-
-from auv_common.core.util import wrap_scalar
 from auv_common.core.frames import Contact
+from auv_common.core.util import wrap_scalar
+import numpy as np
 
 __all__ = ['SonarConfig', 'validate_sonar', 'SonarModel', 'Contact']
 
 
 @dataclass(frozen=True)
 class SonarConfig:
-    """Sonar parameters.
+    """
+    Sonar parameters.
 
     Attributes
     ----------
@@ -42,6 +43,7 @@ class SonarConfig:
         Probability (0..1] that a ping with the target in range yields a contact.
     ping_interval_steps : int
         A ping every this many steps (1 = every step), at steps ``k % interval == 0``.
+
     """
 
     detection_radius: float = 100.0
@@ -75,7 +77,8 @@ def validate_sonar(cfg: SonarConfig) -> SonarConfig:
 
 
 class SonarModel:
-    """Contacts of one sonar per vehicle; stateless apart from the configuration.
+    """
+    Contacts of one sonar per vehicle; stateless apart from the configuration.
 
     Parameters
     ----------
@@ -83,6 +86,7 @@ class SonarModel:
         Validated here.
     seed : int
         Scenario seed (>= 0).
+
     """
 
     def __init__(self, cfg: SonarConfig | None = None, seed: int = 0):
@@ -94,11 +98,12 @@ class SonarModel:
         self._random = c.p_detect < 1.0 or c.range_noise_std > 0.0 or c.bearing_noise_std > 0.0
 
     def is_ping(self, k: int) -> bool:
-        """True when step ``k`` is a ping step."""
+        """Return True when step ``k`` is a ping step."""
         return k % self.cfg.ping_interval_steps == 0
 
     def draws(self, k: int, index: int) -> tuple[float, float, float]:
-        """The three random numbers of (vehicle ``index``, step ``k``).
+        """
+        Return the three random numbers of (vehicle ``index``, step ``k``).
 
         ``(uniform in [0, 1), standard normal for range, standard normal for bearing)``.
         """
@@ -109,7 +114,8 @@ class SonarModel:
 
     def measure(self, k: int, stamp: float, index: int, X: float, Y: float, psi: float,
                 xt: float, yt: float) -> list[Contact]:
-        """Contacts of vehicle ``index`` at step ``k`` (0 or 1 of them).
+        """
+        Contacts of vehicle ``index`` at step ``k`` (0 or 1 of them).
 
         Parameters
         ----------
@@ -131,6 +137,7 @@ class SonarModel:
             ``detection_radius``, or the detection draw fails.  Otherwise one contact:
             range = true range + N(0, range_noise_std) (clipped at 0), relative bearing
             = ``wrap(psi - atan2(yt - Y, xt - X) + N(0, bearing_noise_std))`` (eq (6.1)).
+
         """
         if isinstance(k, bool) or not isinstance(k, Integral) or k < 0:
             raise ValueError(f'SonarModel.measure: k expected an integer >= 0, found {k!r}')

@@ -1,4 +1,5 @@
-"""Target node (``/target_sim``): the target's motion and every vehicle's sonar.
+"""
+Target node (``/target_sim``): the target's motion and every vehicle's sonar.
 
 Lockstep step k (INTERFACES.md "Step semantics", steps 1-2): needs ``/auvN/odom``
 stamped ``t_k`` from every vehicle; the target state at ``t_k`` (initial at k = 0, then
@@ -16,21 +17,20 @@ Bad input (NaN/Inf/huge, wrong frame, past stamps) is rejected and counted on
 
 from __future__ import annotations
 
-from geometry_msgs.msg import PoseArray
-from nav_msgs.msg import Odometry
-from tf2_msgs.msg import TFMessage
-
 from auv_common.core import topics as T
-from auv_common.core.codecs import (OdomCodec, PoseArrayCodec, contacts_poses, encode_tf,
-                                    odom_fields)
+from auv_common.core.codecs import (contacts_poses, encode_tf, odom_fields, OdomCodec,
+                                    PoseArrayCodec)
 from auv_common.core.lockstep import REJECTED
 from auv_common.ros.graph_node import GraphNode
 from auv_common.ros.main import main_for
 from auv_common.ros.qos import LOCKSTEP_PUB_QOS, LOCKSTEP_QOS, TF_QOS
+from geometry_msgs.msg import PoseArray
+from nav_msgs.msg import Odometry
 from target_sim import params as P
 from target_sim.conversions import encode_target_odom, raw_odom_pose
 from target_sim.motion import TargetModel
 from target_sim.sonar import SonarModel
+from tf2_msgs.msg import TFMessage
 
 
 def _pose(i: int) -> str:

@@ -5,7 +5,6 @@ import math
 import numpy as np
 from numpy.testing import assert_allclose
 import pytest
-
 from target_sim.motion import TargetConfig, TargetModel, validate_target
 
 D = math.radians
@@ -39,7 +38,7 @@ def test_constant_course_exact():
     (0.0, 90.0, 5.0, 10.05, 18.0),       # t_turn inside a step
 ])
 def test_turn_bounded_rate_reaches_heading2_in_expected_time(h0, h2, rate_deg, t_turn,
-                                                            t_needed):
+                                                             t_needed):
     cfg = TargetConfig(heading0=D(h0), speed=2.0, mode='turn', t_turn=t_turn,
                        heading2=D(h2), max_turn_rate=D(rate_deg))
     m = TargetModel(cfg)
@@ -123,13 +122,13 @@ def test_waypoint_already_within_radius_is_skipped():
 
 
 @pytest.mark.parametrize('kwargs, match', [
-    (dict(mode='zigzag'), "target.mode.*'zigzag'"),
-    (dict(speed=-1.0), 'target.speed.*>= 0.*found -1.0'),
-    (dict(max_turn_rate=0.0), 'max_turn_rate.*> 0.*found 0.0'),
-    (dict(heading0=float('nan')), 'heading0'),
-    (dict(waypoint_radius=0.0), 'waypoint_radius'),
-    (dict(mode='waypoints'), 'waypoints.*at least 1.*found 0'),
-    (dict(waypoints=[(0.0, float('inf'))]), 'waypoints\\[0\\]'),
+    ({'mode': 'zigzag'}, "target.mode.*'zigzag'"),
+    ({'speed': -1.0}, 'target.speed.*>= 0.*found -1.0'),
+    ({'max_turn_rate': 0.0}, 'max_turn_rate.*> 0.*found 0.0'),
+    ({'heading0': float('nan')}, 'heading0'),
+    ({'waypoint_radius': 0.0}, 'waypoint_radius'),
+    ({'mode': 'waypoints'}, 'waypoints.*at least 1.*found 0'),
+    ({'waypoints': [(0.0, float('inf'))]}, 'waypoints\\[0\\]'),
 ])
 def test_config_errors(kwargs, match):
     with pytest.raises(ValueError, match=match):

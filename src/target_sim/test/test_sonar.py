@@ -4,11 +4,10 @@ import math
 import subprocess
 import sys
 
+from auv_common.core.frames import Contact, target_from_contact
 import numpy as np
 from numpy.testing import assert_allclose
 import pytest
-
-from auv_common.core.frames import Contact, target_from_contact
 from target_sim.sonar import SonarConfig, SonarModel, validate_sonar
 
 D = math.radians
@@ -114,13 +113,13 @@ def test_range_never_negative():
 
 
 @pytest.mark.parametrize('kwargs, match', [
-    (dict(detection_radius=0.0), 'detection_radius.*> 0.*found 0.0'),
-    (dict(range_noise_std=-1.0), 'range_noise_std.*found -1.0'),
-    (dict(bearing_noise_std=float('nan')), 'bearing_noise_std'),
-    (dict(p_detect=0.0), 'p_detect.*\\(0, 1\\].*found 0.0'),
-    (dict(p_detect=1.5), 'p_detect.*found 1.5'),
-    (dict(ping_interval_steps=0), 'ping_interval_steps.*found 0'),
-    (dict(ping_interval_steps=2.0), 'ping_interval_steps.*found 2.0'),
+    ({'detection_radius': 0.0}, 'detection_radius.*> 0.*found 0.0'),
+    ({'range_noise_std': -1.0}, 'range_noise_std.*found -1.0'),
+    ({'bearing_noise_std': float('nan')}, 'bearing_noise_std'),
+    ({'p_detect': 0.0}, 'p_detect.*\\(0, 1\\].*found 0.0'),
+    ({'p_detect': 1.5}, 'p_detect.*found 1.5'),
+    ({'ping_interval_steps': 0}, 'ping_interval_steps.*found 0'),
+    ({'ping_interval_steps': 2.0}, 'ping_interval_steps.*found 2.0'),
 ])
 def test_config_errors(kwargs, match):
     with pytest.raises(ValueError, match=match):

@@ -1,4 +1,5 @@
-"""The sim clock's lockstep barrier and its live set (pure, no ROS; wall time passed in).
+"""
+The sim clock's lockstep barrier and its live set (pure, no ROS; wall time passed in).
 
 The clock publishes ``t_{k+1}`` only when every vehicle of the live set has answered step
 k with its command.  When step k has waited ``vehicle_timeout`` wall seconds and some
@@ -23,8 +24,12 @@ __all__ = ['Action', 'Barrier']
 
 @dataclass(frozen=True)
 class Action:
-    """What the clock must do: ``kind`` 'alive' (vehicle ``i`` is ``alive`` from step
-    ``k``: publish the live set), 'note' (print ``text``) or 'fail' (end the run)."""
+    """
+    What the clock must do: publish the live set, print a note, or end the run.
+
+    ``kind`` 'alive' (vehicle ``i`` is ``alive`` from step ``k``: publish the live set),
+    'note' (print ``text``) or 'fail' (end the run).
+    """
 
     kind: str
     i: int = -1
@@ -35,7 +40,8 @@ class Action:
 
 @dataclass
 class Barrier:
-    """The lockstep barrier of ``n_vehicles`` (see the module docstring).
+    """
+    The lockstep barrier of ``n_vehicles`` (see the module docstring).
 
     Parameters
     ----------
@@ -46,6 +52,7 @@ class Barrier:
         Wall s a step may wait before the run fails.
     dt : float
         s, step (for the messages).
+
     """
 
     n_vehicles: int
@@ -75,7 +82,7 @@ class Barrier:
             self.odom_k[i] = k
 
     def down_from(self, i: int) -> int:
-        """The step from which vehicle ``i`` is down (0 if it never was)."""
+        """Return the step from which vehicle ``i`` is down (0 if it never was)."""
         for j, k, a in reversed(self.events):
             if j == i and not a:
                 return k
@@ -113,7 +120,7 @@ class Barrier:
 
     # ---- the step -------------------------------------------------------------------------
     def complete(self) -> bool:
-        """Has every vehicle of the live set answered the current step (none catching up)?"""
+        """Return whether every vehicle of the live set answered this step (none catching up)."""
         return self.alive <= self.pending.get(self.k, set()) and not self.rejoin
 
     def finish_step(self) -> None:
@@ -122,8 +129,12 @@ class Barrier:
             del self.pending[old]
 
     def check(self, now: float) -> list[Action]:
-        """Timeouts at wall time ``now``: vehicles that stopped catching up, vehicles
-        declared down, or a failed run."""
+        """
+        Check the timeouts at wall time ``now``.
+
+        Returns the actions for vehicles that stopped catching up, vehicles declared down,
+        or a failed run.
+        """
         out: list[Action] = []
         vt = self.vehicle_timeout
         for i, t in list(self.rejoin.items()):
@@ -154,6 +165,6 @@ class Barrier:
         return no_odom or [i for i in sorted(self.alive) if i not in got]
 
     def alive_doc(self) -> dict:
-        """The ``/sim/alive`` document of the current live set."""
+        """Return the ``/sim/alive`` document of the current live set."""
         return {'step': self.events[-1][1] if self.events else 0,
                 'alive': sorted(self.alive), 'events': self.events}

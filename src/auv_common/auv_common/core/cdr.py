@@ -1,4 +1,5 @@
-"""A small little-endian XCDR1 (plain CDR) writer and reader, for hand-encoded messages.
+"""
+A small little-endian XCDR1 (plain CDR) writer and reader, for hand-encoded messages.
 
 Pure module (standard library only).  The bytes are what rmw_fastrtps puts on the wire
 and what ``rclpy.serialization`` takes and gives (see
@@ -58,7 +59,8 @@ _KINDS = {'bool': ('?', 1), 'u8': ('B', 1), 'u16': ('H', 2), 'i16': ('h', 2),
 
 
 class Record:
-    """A fixed run of primitive fields, e.g. ``Record('u16', 'u8', ('f64', 3), 'bool')``.
+    """
+    A fixed run of primitive fields, e.g. ``Record('u16', 'u8', ('f64', 3), 'bool')``.
 
     Each item is a kind (``bool u8 u16 i16 i32 u32 f64``) or ``(kind, n)`` for a fixed
     array ``kind[n]``.  The fields are laid out as CDR does, with the padding that their
@@ -110,7 +112,8 @@ class Writer:
     def u8(self, v: int) -> None:
         self._b.append(v)
 
-    def bool(self, v) -> None:
+    # named after the CDR type, like u8 and u16 (Writer's public API)
+    def bool(self, v) -> None:  # noqa: A003
         self._b.append(1 if v else 0)
 
     def u16(self, v: int) -> None:
@@ -145,19 +148,19 @@ class Writer:
         self._b.append(0)
 
     def f64_array(self, values) -> None:
-        """A fixed array ``float64[n]`` (n = len(values)): the doubles, no count."""
+        """Write a fixed array ``float64[n]`` (n = len(values)): the doubles, no count."""
         n = len(values)
         if n:
             self.align(8)
             self._b += _f64n(n).pack(*values)
 
     def sequence(self, n: int) -> None:
-        """The ``uint32`` count that starts a sequence; the caller writes the n elements."""
+        """Write the ``uint32`` count that starts a sequence; the caller writes the n elements."""
         self.align(4)
         self._b += _U32.pack(n)
 
     def f64_sequence(self, values) -> None:
-        """A sequence ``float64[]``: count, then the doubles."""
+        """Write a sequence ``float64[]``: count, then the doubles."""
         self.sequence(len(values))
         self.f64_array(values)
 
@@ -171,7 +174,7 @@ class Writer:
         self._b += data
 
     def offset(self) -> int:
-        """Current body offset (bytes after the encapsulation header)."""
+        """Return the current body offset, in bytes after the encapsulation header."""
         return len(self._b) - _HEAD
 
     def getvalue(self) -> bytes:
@@ -179,7 +182,8 @@ class Writer:
 
 
 class Reader:
-    """Deserialize fields in declaration order from a CDR buffer (header checked).
+    """
+    Deserialize fields in declaration order from a CDR buffer (header checked).
 
     Reads past the end raise ``struct.error`` / ``IndexError``; wrap a whole decode in
     :meth:`checked` to turn those (and bad UTF-8) into :class:`CdrError`.
@@ -205,7 +209,8 @@ class Reader:
         self.pos += 1
         return v
 
-    def bool(self) -> bool:
+    # named after the CDR type, like u8 and u16 (Reader's public API)
+    def bool(self) -> bool:  # noqa: A003
         v = self.buf[self.pos]
         self.pos += 1
         return v != 0
@@ -255,7 +260,7 @@ class Reader:
         return bytes(self.buf[start:end - 1]).decode()
 
     def f64_array(self, n: int) -> tuple:
-        """A fixed array ``float64[n]`` as a tuple of floats."""
+        """Read a fixed array ``float64[n]`` as a tuple of floats."""
         if not n:
             return ()
         self.pos += (_HEAD - self.pos) % 8
@@ -271,7 +276,7 @@ class Reader:
         return values
 
     def sequence(self, min_element_size: int = 1) -> int:
-        """The count of a sequence; refuses counts that cannot fit in what is left."""
+        """Read the count of a sequence; refuse counts that cannot fit in what is left."""
         n = self.u32()
         if n * min_element_size > len(self.buf) - self.pos:
             raise CdrError(f'CDR sequence of {n} elements at offset {self.pos - 4 - _HEAD}: '
@@ -282,7 +287,7 @@ class Reader:
         return self.f64_array(self.sequence(8))
 
     def offset(self) -> int:
-        """Current body offset."""
+        """Return the current body offset."""
         return self.pos - _HEAD
 
     def remaining(self) -> int:

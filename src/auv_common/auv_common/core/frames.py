@@ -1,4 +1,5 @@
-"""Frames of the graph and the sonar contact geometry, eqs (6.1)-(6.3) (pure, no ROS).
+"""
+Frames of the graph and the sonar contact geometry, eqs (6.1)-(6.3) (pure, no ROS).
 
 ``map``: the thesis's local flat-earth frame; headings are measured from +X toward +Y
 (counter-clockwise) and wrapped to (-pi, pi].  ``auvN/base_link``: FLU body frame (x
@@ -23,7 +24,8 @@ __all__ = ['Contact', 'target_from_contact', 'contact_from_target', 'contact_to_
 
 @dataclass(frozen=True)
 class Contact:
-    """One sonar contact.
+    """
+    One sonar contact.
 
     Attributes
     ----------
@@ -33,6 +35,7 @@ class Contact:
         Measured range to the target (m).
     rel_bearing : float
         Measured relative bearing from the bow (rad, positive to starboard, eq (6.1)).
+
     """
 
     stamp: float
@@ -42,7 +45,8 @@ class Contact:
 
 def target_from_contact(X: float, Y: float, psi: float, rng: float,
                         rel_bearing: float) -> tuple[float, float]:
-    """Earth-fixed target position from a sonar contact, eqs (6.1)-(6.3).
+    """
+    Earth-fixed target position from a sonar contact, eqs (6.1)-(6.3).
 
     Parameters
     ----------
@@ -61,6 +65,7 @@ def target_from_contact(X: float, Y: float, psi: float, rng: float,
         Target position in ``map`` (m):
         ``phi_true = psi - rel_bearing`` (6.1), ``xt = X + R cos(phi_true)`` (6.2),
         ``yt = Y + R sin(phi_true)`` (6.3).
+
     """
     phi_true = psi - rel_bearing
     return X + rng * math.cos(phi_true), Y + rng * math.sin(phi_true)
@@ -68,7 +73,8 @@ def target_from_contact(X: float, Y: float, psi: float, rng: float,
 
 def contact_from_target(X: float, Y: float, psi: float, xt: float,
                         yt: float) -> tuple[float, float]:
-    """Range and relative bearing of a target seen from a vehicle; inverse of (6.1)-(6.3).
+    """
+    Range and relative bearing of a target seen from a vehicle; inverse of (6.1)-(6.3).
 
     Returns
     -------
@@ -76,6 +82,7 @@ def contact_from_target(X: float, Y: float, psi: float, xt: float,
         Range (m) and relative bearing ``wrap(psi - atan2(yt - Y, xt - X))`` (rad, in
         (-pi, pi], positive to starboard).  When the target coincides with the vehicle
         (range 0) the bearing is undefined and 0.0 is returned.
+
     """
     dx = xt - X
     dy = yt - Y
@@ -86,7 +93,8 @@ def contact_from_target(X: float, Y: float, psi: float, xt: float,
 
 
 def contact_to_base_link(rng: float, rel_bearing: float) -> tuple[float, float]:
-    """Contact (range m, relative bearing rad) -> point in the FLU ``base_link`` frame (m).
+    """
+    Contact (range m, relative bearing rad) -> point in the FLU ``base_link`` frame (m).
 
     ``bx = rng cos(rel)``, ``by = -rng sin(rel)`` (a positive relative bearing is to
     starboard, i.e. negative y in FLU).
@@ -95,7 +103,8 @@ def contact_to_base_link(rng: float, rel_bearing: float) -> tuple[float, float]:
 
 
 def base_link_to_contact(bx: float, by: float) -> tuple[float, float]:
-    """Point in the FLU ``base_link`` frame (m) -> (range m, relative bearing rad).
+    """
+    Point in the FLU ``base_link`` frame (m) -> (range m, relative bearing rad).
 
     Inverse of :func:`contact_to_base_link`; the bearing is 0.0 for the origin.
     """

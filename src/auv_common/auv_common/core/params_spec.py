@@ -1,4 +1,5 @@
-"""Node parameter specifications and their validation (pure Python, no ROS).
+"""
+Node parameter specifications and their validation (pure Python, no ROS).
 
 Every node of the graph declares its parameters from a list of :class:`ParamSpec`.  The
 same list validates a *flat* parameter dict -- the ``ros__parameters`` mapping of one node
@@ -16,8 +17,8 @@ explicitly (required for a spec with ``default=None``, which means: must be supp
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
+import math
 from typing import Any, Iterable, Sequence
 
 TYPES = ('double', 'integer', 'string', 'bool', 'double_array', 'integer_array',
@@ -68,7 +69,8 @@ def _show(value: Any) -> str:
 
 @dataclass(frozen=True)
 class ParamSpec:
-    """One node parameter.
+    """
+    One node parameter.
 
     Parameters
     ----------
@@ -89,16 +91,18 @@ class ParamSpec:
         One of :data:`TYPES`; inferred from ``default`` when omitted.
     length : int or tuple of int, optional
         Allowed array lengths.
+
     """
 
     name: str
     default: Any
     description: str
     unit: str = ''
-    min: float | None = None
-    max: float | None = None
+    # min, max, type: ParamSpec's public keyword fields (every package's parameter table)
+    min: float | None = None  # noqa: A003
+    max: float | None = None  # noqa: A003
     choices: Sequence[Any] | None = None
-    type: str | None = None
+    type: str | None = None  # noqa: A003
     length: int | tuple[int, ...] | None = None
 
     def __post_init__(self):
@@ -142,12 +146,14 @@ def _expected(spec: ParamSpec) -> str:
 
 
 def check_value(spec: ParamSpec, value: Any, source: str) -> Any:
-    """Check one value against its spec; return it normalised (arrays as tuples).
+    """
+    Check one value against its spec; return it normalised (arrays as tuples).
 
     Raises
     ------
     ValueError
         ``'<source>: parameter <name>: expected <...>, found <...>'``.
+
     """
     def fail(expected: str, found: str):
         raise ValueError(f'{source}: parameter {spec.name}: expected {expected}, found {found}')
@@ -193,11 +199,13 @@ def check_value(spec: ParamSpec, value: Any, source: str) -> Any:
 
 def validate_flat(specs: Sequence[ParamSpec], flat: dict, source: str,
                   allow_unknown: Iterable[str] = ()) -> dict:
-    """Validate a flat parameter dict against ``specs``; fill in the defaults.
+    """
+    Validate a flat parameter dict against ``specs``; fill in the defaults.
 
     Parameters
     ----------
     specs : sequence of ParamSpec
+        The parameters the values are checked against (name, default, limits).
     flat : dict
         name -> value, e.g. one node's ``ros__parameters``.
     source : str
@@ -216,6 +224,7 @@ def validate_flat(specs: Sequence[ParamSpec], flat: dict, source: str,
         one line, ``'<source>: parameter <name>: expected <...>, found <...>'``, for a wrong
         type, an out-of-range value, a value not among the choices, a missing required
         parameter or an unknown parameter name.
+
     """
     names = {s.name for s in specs}
     allowed = set(allow_unknown)
@@ -248,13 +257,14 @@ TIME_SPECS = [
     ParamSpec('mode', 'lockstep', 'time mode: lockstep (input-complete barrier) or '
               'realtime (clock paced by the wall clock, inputs held)', choices=MODES),
     ParamSpec('wait_for_consumers', True, 'start-up: wait until the graph nodes that read '
-              'this node\'s lockstep outputs are matched, by name; false: any matched reader '
+              "this node's lockstep outputs are matched, by name; false: any matched reader "
               'will do (a node run on its own, fed by the player)'),
 ]
 
 
 def flat_pairs(values: Sequence[float], name: str) -> tuple:
-    """Flat ``[a0, b0, a1, b1, ...]`` -> ``((a0, b0), (a1, b1), ...)``.
+    """
+    Flat ``[a0, b0, a1, b1, ...]`` -> ``((a0, b0), (a1, b1), ...)``.
 
     Raises ValueError naming ``name`` when the length is odd.
     """
@@ -266,7 +276,8 @@ def flat_pairs(values: Sequence[float], name: str) -> tuple:
 
 
 def coerce_numbers(specs: Sequence[ParamSpec], flat: dict) -> dict:
-    """For generators of params files: ints -> floats where the spec is a double (array).
+    """
+    For generators of params files: ints -> floats where the spec is a double (array).
 
     YAML ``2`` for a double parameter would be rejected by rclpy (and by
     :func:`validate_flat`); a generator calls this before writing.  Other values are
