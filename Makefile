@@ -49,7 +49,7 @@ run: $(BUILD_STAMP)
 	$(ENV) && bash scripts/run_formation.sh $(ARGS)
 
 # A batch sweep of seeded runs (README "Sweeps"), e.g.
-#   make sweep ARGS='config/sweeps/loss_latency.yaml --out runs/sweeps/loss_latency --workers 2'
+#   make sweep ARGS='src/auv_sweep/config/sweeps/loss_latency.yaml --out runs/sweeps/loss_latency --workers 2'
 sweep: $(BUILD_STAMP)
 	$(ENV) && auv_sweep $(ARGS)
 

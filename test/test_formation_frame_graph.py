@@ -1,7 +1,8 @@
 """Scenarios 1-3 through the node graph: the formation where the thesis puts it (issue 8).
 
 Each scenario runs its full default duration through the launcher (real processes, real
-DDS, recorded and analysed from the bag).  The target-frame errors that the launcher
+DDS, recorded and analysed from the bag), the graph nodes in one process (``--container``:
+the same payloads as one process per node, ``test_graph.py``; three times faster here).  The target-frame errors that the launcher
 prints and writes to metrics.json equal the monolithic runner's (lockstep), and they bound
 the formation: the lead on the target's track L behind it, the wings abreast at +-W, no
 rudder chatter.
@@ -28,7 +29,7 @@ def launched(request, tmp_path_factory):
     name = request.param
     out = tmp_path_factory.mktemp(name) / 'run'
     cmd = ['bash', str(WS / 'scripts' / 'run_formation.sh'), name, '--out', str(out),
-           '--domain-id', str(unique_domain_id())]
+           '--domain-id', str(unique_domain_id()), '--container']
     proc = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
                           timeout=420, env=ros_env())
     assert proc.returncode == 0, proc.stdout[-4000:]

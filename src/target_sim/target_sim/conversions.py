@@ -6,7 +6,7 @@ Serialized messages for the target node (pure module, no ROS import).
   speed (body frame), ``twist.angular.z`` = heading rate of the last step
   (:func:`encode_target_odom`).
 * Vehicle poses from ``/auvN/odom``: :func:`raw_odom_pose`.
-* Contacts -> ``/auvN/sonar/contacts``: :func:`formation_planner.conversions.contacts_poses`
+* Contacts -> ``/auvN/sonar/contacts``: :func:`auv_common.core.codecs.contacts_poses`
   with :class:`~auv_common.core.codecs.PoseArrayCodec` (PoseArray in
   ``auvN/base_link``, empty = no detection).
 """
