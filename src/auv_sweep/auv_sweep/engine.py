@@ -223,22 +223,8 @@ def run_sweep(spec: Spec, out_dir, workers: int = 0, scheduler: str | None = Non
     cases_dir.mkdir(parents=True, exist_ok=True)
     table.remove_stale_temps(cases_dir)
     code = backends.code_version(backend)
-    manifest = {
-        'spec': str(spec.path), 'spec_text': spec.text, 'base': str(spec.base_path),
-        'backend': backend, 'code_version': code, 'git_describe': backends.git_describe(),
-        'conditions': str(cond_path) if cond_path else None, 'started_at': _utc(),
-        'cases': [{'index': c.index, 'key': c.key, 'params': c.params, 'seed': c.seed}
-                  for c in cases],
-    }
-    import json
-    table.write_atomic(out_dir / 'sweep.json', json.dumps(manifest, indent=1))
-    done = table.load_records(cases_dir)
-    unique, seen = [], set()
-    for c in cases:
-        if c.key not in seen:
-            seen.add(c.key)
-            unique.append(c)
-    todo = [c for c in unique if c.key not in done]
+    _write_manifest(spec, out_dir, backend, code, cond_path, cases)
+    unique, todo = _pending(cases, table.load_records(cases_dir))
     res = SweepResult(out_dir=out_dir, total=len(cases), reused=len(unique) - len(todo))
     tasks = [{
         'key': c.key, 'backend': backend, 'code': code, 'base': str(spec.base_path),
@@ -262,27 +248,8 @@ def run_sweep(spec: Spec, out_dir, workers: int = 0, scheduler: str | None = Non
             with executor:
                 res.engine = executor.name          # with the external cluster's workers
                 t0 = time.perf_counter()
-                last_csv = time.monotonic()
-                for task, rec, err in executor.results(tasks):
-                    if rec is None:
-                        res.lost.append((task['key'], err))
-                        bar.write(f'auv_sweep: case {task["key"]} {task["params"]} seed '
-                                  f'{task["seed"]}: not recorded: {err}', file=stream)
-                    else:
-                        for msg in rec.get('graph_retried') or []:
-                            bar.write(f'auv_sweep: case {task["key"]}: graph run failed '
-                                      f'and was run again: {msg}', file=stream)
-                        table.write_record(cases_dir, rec)
-                        res.computed += 1
-                        res.errors += rec['status'] != 'ok'
-                        if rec['status'] != 'ok':
-                            bar.write(f'auv_sweep: case {task["key"]} {task["params"]} '
-                                      f'seed {task["seed"]}: error: {rec["error"]}',
-                                      file=stream)
-                    bar.update(1)
-                    if time.monotonic() - last_csv > csv_interval:
-                        write_table(spec, cases, out_dir, verdict_names)
-                        last_csv = time.monotonic()
+                _compute(executor, tasks, res, bar, stream, cases_dir,
+                         lambda: write_table(spec, cases, out_dir, verdict_names), csv_interval)
                 res.compute_wall_s = time.perf_counter() - t0
     except KeyboardInterrupt:
         res.interrupted = True
@@ -291,6 +258,62 @@ def run_sweep(spec: Spec, out_dir, workers: int = 0, scheduler: str | None = Non
             bar.close()
         rows, res.columns = write_table(spec, cases, out_dir, verdict_names)
         res.rows = len(rows)
+    _conclude(res, spec, rows, conditions, out_dir, metrics, verdict_names, figures)
+    res.wall_s = time.perf_counter() - t_start
+    return res
+
+
+def _write_manifest(spec: Spec, out_dir: Path, backend: str, code: str, cond_path, cases):
+    """Write DIR/sweep.json: the spec, the code version and every case (atomically)."""
+    import json
+    manifest = {
+        'spec': str(spec.path), 'spec_text': spec.text, 'base': str(spec.base_path),
+        'backend': backend, 'code_version': code, 'git_describe': backends.git_describe(),
+        'conditions': str(cond_path) if cond_path else None, 'started_at': _utc(),
+        'cases': [{'index': c.index, 'key': c.key, 'params': c.params, 'seed': c.seed}
+                  for c in cases],
+    }
+    table.write_atomic(out_dir / 'sweep.json', json.dumps(manifest, indent=1))
+
+
+def _pending(cases, done) -> tuple[list, list]:
+    """(cases with distinct keys in order, those of them DIR does not hold yet)."""
+    unique, seen = [], set()
+    for c in cases:
+        if c.key not in seen:
+            seen.add(c.key)
+            unique.append(c)
+    return unique, [c for c in unique if c.key not in done]
+
+
+def _compute(executor, tasks, res: SweepResult, bar, stream, cases_dir: Path, rewrite_table,
+             csv_interval: float):
+    """Run the tasks, record each result as it arrives, rewrite the table now and then."""
+    last_csv = time.monotonic()
+    for task, rec, err in executor.results(tasks):
+        if rec is None:
+            res.lost.append((task['key'], err))
+            bar.write(f'auv_sweep: case {task["key"]} {task["params"]} seed '
+                      f'{task["seed"]}: not recorded: {err}', file=stream)
+        else:
+            for msg in rec.get('graph_retried') or []:
+                bar.write(f'auv_sweep: case {task["key"]}: graph run failed '
+                          f'and was run again: {msg}', file=stream)
+            table.write_record(cases_dir, rec)
+            res.computed += 1
+            res.errors += rec['status'] != 'ok'
+            if rec['status'] != 'ok':
+                bar.write(f'auv_sweep: case {task["key"]} {task["params"]} '
+                          f'seed {task["seed"]}: error: {rec["error"]}', file=stream)
+        bar.update(1)
+        if time.monotonic() - last_csv > csv_interval:
+            rewrite_table()
+            last_csv = time.monotonic()
+
+
+def _conclude(res: SweepResult, spec: Spec, rows, conditions, out_dir: Path, metrics,
+              verdict_names, figures: bool):
+    """Pass counts, warnings for conditions no case could evaluate, and the figures."""
     if conditions and rows:
         res.passed = sum(1 for r in rows if r.get('pass'))
         for c in conditions:
@@ -307,8 +330,6 @@ def run_sweep(spec: Spec, out_dir, workers: int = 0, scheduler: str | None = Non
         res.figures, notes = write_figures(out_dir / 'figures', spec, rows, chosen,
                                            verdict_names)
         res.warnings += notes
-    res.wall_s = time.perf_counter() - t_start
-    return res
 
 
 DEFAULT_METRIC = 'formation.spacing_error_max_after_switch_m'
