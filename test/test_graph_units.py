@@ -197,6 +197,24 @@ def test_cmd_codec_matches_rclpy(frame):
     assert C.raw_cmd(serialize_message(other)) == (4.0, 2.0)
 
 
+
+@pytest.mark.parametrize('frame', ['map', '', 'abc', 'abcd', 'abcde'])
+def test_twist_stamped_codec_matches_rclpy(frame):
+    from geometry_msgs.msg import TwistStamped
+    from rclpy.serialization import deserialize_message, serialize_message
+    ours = C.TwistStampedCodec(frame).encode_current(7_250_000_000, 0.3 * math.cos(1.2),
+                                                     -0.25)
+    ref = TwistStamped()
+    ref.header.frame_id = frame
+    ref.header.stamp.sec, ref.header.stamp.nanosec = 7, 250_000_000
+    ref.twist.linear.x, ref.twist.linear.y = 0.3 * math.cos(1.2), -0.25
+    assert str(deserialize_message(ours, TwistStamped)) == str(ref)
+    assert len(ours) == len(serialize_message(ref))   # rclpy leaves its padding unset
+    ref.twist.angular.z = 4.0
+    theirs = serialize_message(ref)
+    assert C.raw_twist_linear_xy(theirs) == (0.3 * math.cos(1.2), -0.25)
+    assert C.raw_stamp_ns(theirs) == 7_250_000_000
+
 @pytest.mark.parametrize('poses', [[], [(1.0, 2.0, 0.3, 0.9)],
                                    [(1.0, 2.0, 0.3, 0.9), (-3.0, 4.0, 0.0, 1.0)]])
 def test_pose_array_codec_matches_rclpy(poses):

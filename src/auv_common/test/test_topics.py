@@ -20,6 +20,7 @@ def test_consumers_of_each_lockstep_topic():
 def test_per_step_and_lockstep_topics():
     per_step = T.per_step_topics(2)
     assert '/clock' in per_step and '/target/odom' in per_step
+    assert '/ocean/current' in per_step and per_step.count('/ocean/current') == 1
     assert {'/auv1/odom', '/auv1/cmd', '/auv1/reference', '/auv1/sonar/contacts',
             '/acomms/auv1/state'} <= set(per_step)
     assert '/auv0/mode' not in per_step and '/auv0/mode' in T.lockstep_topics(2)

@@ -261,6 +261,37 @@ def encode_clock(ns: int) -> bytes:
     return _ENCAP + _TIME.pack(sec, nsec)
 
 
+_TWIST_DOUBLES = _struct.Struct('<6d')  # twist: linear xyz, angular xyz
+
+
+class TwistStampedCodec:
+    """Serialize geometry_msgs/TwistStamped with a fixed frame (``/ocean/current``).
+
+    ``encode_current(ns, vx, vy)``: ``twist.linear = (vx, vy, 0)``, angular 0;
+    :func:`raw_twist_linear_xy` parses any TwistStamped.
+    """
+
+    def __init__(self, frame_id: str):
+        head = _header_tail(frame_id)
+        self._head = head + _pad(8 + len(head), 8)
+
+    def encode(self, ns: int, linear, angular=(0.0, 0.0, 0.0)) -> bytes:
+        sec, nsec = divmod(ns, NS_PER_S)
+        return b''.join((_ENCAP, _TIME.pack(sec, nsec), self._head,
+                         _TWIST_DOUBLES.pack(*linear, *angular)))
+
+    def encode_current(self, ns: int, vx: float, vy: float) -> bytes:
+        """Encode the current ``(Vx, Vy)`` m/s (map frame) of the step stamped ``ns``."""
+        return self.encode(ns, (float(vx), float(vy), 0.0))
+
+
+def raw_twist_linear_xy(buf: bytes) -> tuple[float, float]:
+    """Return ``(twist.linear.x, twist.linear.y)`` of a serialized TwistStamped."""
+    off = _skip_string(buf, 12)           # header.frame_id
+    off += (-(off - 4)) % 8
+    return _TWIST_DOUBLES.unpack_from(buf, off)[:2]
+
+
 _WIRE_ODOM = None
 
 

@@ -59,6 +59,10 @@ TOPICS: tuple[Topic, ...] = (
           note='the acoustic packet: sender, mode, lead, slot, state, target estimate'),
     Topic('target', '/target/odom', 'nav_msgs/msg/Odometry', 'lockstep', '/target_sim',
           per_step=True, note='ground truth, for analysis only'),
+    Topic('current', '/ocean/current', 'geometry_msgs/msg/TwistStamped', 'lockstep',
+          '/sim_clock', per_step=True,
+          note='ocean current of step k (held over [t_k, t_k+1)): twist.linear = (Vx, Vy, 0) '
+               'm/s in map; every dynamics node applies the same; for analysis'),
     Topic('mode', '/auv{i}/mode', 'std_msgs/msg/String', 'latched',
           '/auv{i}/formation_planner', note='search / track, on change'),
     Topic('gain', '/auv{i}/lq/gain', 'std_msgs/msg/Float64MultiArray', 'latched',
