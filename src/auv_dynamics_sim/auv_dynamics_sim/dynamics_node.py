@@ -3,9 +3,15 @@
 Lockstep (INTERFACES.md "Step semantics", step 5): ``odom_0`` is the initial state,
 published once ``/clock`` has reached ``t_0``; for ``k >= 1`` it needs ``/clock >= t_k``
 AND the command ``/auvN/cmd`` stamped ``t_{k-1}``, then ``x_k = rk4_step(x_{k-1},
-tau_{k-1}, dt, params, substeps)`` and ``/auvN/odom`` stamped ``t_k``.  Realtime: on each
-``/clock`` tick ``t_k``, integrate with the latest command (held; counted stale when older
-than ``t_{k-1}``).
+tau_{k-1}, dt, params, substeps, current=c_{k-1})`` and ``/auvN/odom`` stamped ``t_k``.
+Realtime: on each ``/clock`` tick ``t_k``, integrate with the latest command (held; counted
+stale when older than ``t_{k-1}``).
+
+The state has ``params.n_states`` entries (the fossen plant appends its rudder angle and
+shaft speed); the odometry carries the first six, ``[u, v, r, X, Y, psi]``.  The water
+``c_k = CurrentField(current_*).current_at(k)`` (None in still water) is held over
+``[t_k, t_{k+1})``: the monolithic runner's arithmetic, step for step.  The sim clock
+publishes the same field on ``/ocean/current``.
 
 Bad input: a command with NaN/Inf/huge values, wrong array lengths or a wrong frame is
 rejected and counted (``rejected_<reason>:/auvN/cmd`` on /diagnostics); in lockstep its
@@ -31,6 +37,7 @@ from auv_common.ros.graph_node import GraphNode
 from auv_common.ros.main import main_for
 from auv_common.ros.qos import LOCKSTEP_PUB_QOS, LOCKSTEP_QOS, TF_QOS
 from auv_dynamics_sim import params as P
+from auv_dynamics_sim.current import CurrentField
 from auv_dynamics_sim.model import rk4_step
 
 
@@ -42,7 +49,8 @@ class DynamicsNode(GraphNode):
         cfg = self.config
         self.params, self.substeps = cfg.params, cfg.substeps
         self.index = i = int(self.flat['index'])
-        self.x = cfg.initial_state.copy()
+        self.x = cfg.initial_state.copy()       # params.n_states entries
+        self.water = None if cfg.current.still else CurrentField(cfg.current)
         self.k_next = 0                 # next step to publish
         self.clock_k = -1               # latest step announced by /clock
         self.inbox.add('cmd', initial=(0.0, 0.0))   # a rejected first command: zero input
@@ -92,12 +100,17 @@ class DynamicsNode(GraphNode):
                 if not self.inbox.usable('cmd', k - 1):
                     return
                 tau = self.inbox.take('cmd', k - 1)
-                self.x = rk4_step(self.x, tau, self.dt, self.params, self.substeps)
+                self._integrate(k - 1, tau)
             self._publish(k)
+
+    def _integrate(self, k: int, tau) -> None:
+        """``x_{k+1}`` from ``x_k``: the command and the current of step k held."""
+        cur = None if self.water is None else self.water.current_at(k)
+        self.x = rk4_step(self.x, tau, self.dt, self.params, self.substeps, current=cur)
 
     def _publish(self, k: int) -> None:
         ns = k * self.dt_ns
-        self.publish_kept(self._late, self._odom.encode_state(ns, self.x))
+        self.publish_kept(self._late, self._odom.encode_state(ns, self.x[:6]))
         if self.pub_tf is not None:
             self.pub_tf.publish(encode_tf(ns, [('map', self.frame, self.x[3], self.x[4],
                                                 self.x[5])]))
@@ -122,7 +135,7 @@ class DynamicsNode(GraphNode):
                     self.n_stale += 1
                 if self.k_cmd < 0:
                     self.n_held_realtime += 1
-                self.x = rk4_step(self.x, self.tau_held, self.dt, self.params, self.substeps)
+                self._integrate(kn - 1, self.tau_held)
             self._publish(kn)
 
     def diag_values(self) -> list[tuple[str, str]]:

@@ -29,6 +29,7 @@ the namespace ``/auvN``.
     dt, n_steps, n_vehicles, mode, rtf, start_timeout, barrier_timeout, vehicle_timeout,
     extra_ready,
     progress_period, linger
+    current_*        the ocean current it publishes on /ocean/current (the dynamics' own)
 """
 
 from __future__ import annotations
@@ -112,7 +113,9 @@ CLOCK_SPECS = [
               min=0.05),
     ParamSpec('linger', 0.5, 'wall time the clock stays up after publishing done', 's',
               min=0.0, max=60.0),
+    *CURRENT_SPECS,
 ]
+_CURRENT_NAMES = frozenset(s.name for s in CURRENT_SPECS)
 
 
 def vehicle_params(flat: dict):
@@ -143,12 +146,15 @@ class DynamicsConfig:
         s, step.
     substeps : int
         RK4 sub-steps per step.
+    current : CurrentConfig or None
+        The ocean current the node applies (:func:`build_current`; None: not built).
     """
 
     params: Any
     initial_state: np.ndarray
     dt: float
     substeps: int
+    current: Any = None
 
 
 @dataclass(frozen=True)
@@ -167,6 +173,7 @@ class ClockConfig:
     progress_period: float
     linger: float
     wait_for_consumers: bool = True
+    current: Any = None               # CurrentConfig published on /ocean/current
 
 
 def build(flat: dict, source: str = 'dynamics_sim') -> DynamicsConfig:
@@ -190,14 +197,16 @@ def build(flat: dict, source: str = 'dynamics_sim') -> DynamicsConfig:
     from auv_dynamics_sim.model import full_state
     x0 = full_state(np.array(v['initial_state'], dtype=float), params)
     x0.setflags(write=False)
-    return DynamicsConfig(params, x0, float(v['dt']), int(v['substeps']))
+    return DynamicsConfig(params, x0, float(v['dt']), int(v['substeps']),
+                          current=build_current(v, source))
 
 
 def build_current(flat: dict, source: str = 'dynamics_sim'):
     """Flat dict -> the :class:`~auv_dynamics_sim.current.CurrentConfig` the node applies.
 
     Zero correlation times mean none (``math.inf``), empty limits none.  ``dt`` is the
-    node's step.
+    node's step.  Only ``dt`` and the ``current_*`` keys are read, so the sim clock's
+    parameters (:data:`CLOCK_SPECS`) build the same field as a dynamics node's.
 
     Raises
     ------
@@ -205,7 +214,9 @@ def build_current(flat: dict, source: str = 'dynamics_sim'):
         One line naming the parameter.
     """
     from auv_dynamics_sim.current import CurrentConfig, validate_current
-    v = validate_flat(SPECS, flat, source)
+    keys = _CURRENT_NAMES | {'dt'}
+    v = validate_flat([s for s in SPECS if s.name in keys],
+                      {k: val for k, val in flat.items() if k in keys}, source)
     try:
         return validate_current(CurrentConfig(
             model=v['current_model'], speed=v['current_speed'],
@@ -225,4 +236,5 @@ def build_clock(flat: dict, source: str = 'sim_clock') -> ClockConfig:
     """Flat dict -> validated :class:`ClockConfig`."""
     v = validate_flat(CLOCK_SPECS, flat, source)
     return ClockConfig(**{k: (tuple(val) if isinstance(val, (list, tuple)) else val)
-                          for k, val in v.items()})
+                          for k, val in v.items() if k not in _CURRENT_NAMES},
+                       current=build_current(v, source))

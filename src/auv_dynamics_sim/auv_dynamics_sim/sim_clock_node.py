@@ -34,6 +34,13 @@ step k (event ``[j, k, true]``).
 Realtime: ``t`` advances by ``dt`` every ``dt / rtf`` wall seconds regardless of the
 commands; late commands are counted on ``/diagnostics``.
 
+The water: with every ``t_k`` (just before it) the clock publishes ``/ocean/current``
+(geometry_msgs/TwistStamped, frame ``map``, stamp ``t_k``, ``twist.linear = (Vx, Vy, 0)``
+m/s; zero in still water), the current of step k from its ``current_*`` parameters: the
+same :class:`~auv_dynamics_sim.current.CurrentField` every dynamics node applies over
+``[t_k, t_{k+1})`` (make_params gives them the same values).  One publisher for the world's
+water, in every run, whichever vehicle is down.
+
 Progress: a line on stdout every ``progress_period`` wall seconds::
 
     [sim_clock] t = 12.300 s  step 123/600  20.5 %  rtf 24.1  (241 steps/s)
@@ -44,6 +51,7 @@ from __future__ import annotations
 import json
 import time
 
+from geometry_msgs.msg import TwistStamped
 from nav_msgs.msg import Odometry
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
@@ -51,12 +59,13 @@ from std_msgs.msg import String
 
 from auv_common.core import topics as T
 from auv_common.core.barrier import Action, Barrier
-from auv_common.core.codecs import encode_clock, raw_cmd, raw_step
+from auv_common.core.codecs import encode_clock, raw_cmd, raw_step, TwistStampedCodec
 from auv_common.core.topics import expected_nodes  # noqa: F401 (the graph's node list)
 from auv_common.ros.graph_node import ALIVE_TOPIC, READY_TOPIC, STATUS_TOPIC, GraphNode
 from auv_common.ros.main import main_for
 from auv_common.ros.qos import LATCHED_QOS, LOCKSTEP_PUB_QOS, LOCKSTEP_QOS, READY_READER_QOS
 from auv_dynamics_sim import params as P
+from auv_dynamics_sim.current import CurrentField
 
 
 class SimClockNode(GraphNode):
@@ -77,6 +86,10 @@ class SimClockNode(GraphNode):
         self.running = False
         self.finished_run = False
         self.pub_clock = self.create_publisher(Clock, T.topic('clock'), LOCKSTEP_PUB_QOS)
+        self.water = CurrentField(c.current)
+        self._twist = TwistStampedCodec('map')
+        self.pub_current = self.create_publisher(TwistStamped, T.topic('current'),
+                                                 LOCKSTEP_PUB_QOS)
         self.pub_status = self.create_publisher(String, STATUS_TOPIC, LATCHED_QOS)
         self.pub_alive = self.create_publisher(String, ALIVE_TOPIC, LATCHED_QOS)
         self.sub_ready = self.create_subscription(String, READY_TOPIC, self.on_ready_msg,
@@ -148,7 +161,9 @@ class SimClockNode(GraphNode):
 
     def _publish(self, k: int) -> None:
         self.barrier.published(k, time.monotonic())
-        self.pub_clock.publish(encode_clock(k * self.dt_ns))
+        ns = k * self.dt_ns
+        self.pub_current.publish(self._twist.encode_current(ns, *self.water.current_at(k)))
+        self.pub_clock.publish(encode_clock(ns))
 
     # ---- lockstep barrier ----------------------------------------------------------------
     def on_odom(self, i: int, msg: bytes) -> None:
