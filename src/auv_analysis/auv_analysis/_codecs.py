@@ -9,8 +9,8 @@ Pure module (struct and the cores; no ROS).
 
 from __future__ import annotations
 
-# Odometry state, JointState command, stamps
-from auv_common.core.codecs import raw_cmd, raw_odom_state, raw_stamp_ns
+# Odometry state, JointState command, stamps, the ocean current (TwistStamped)
+from auv_common.core.codecs import raw_cmd, raw_odom_state, raw_stamp_ns, raw_twist_linear_xy
 # the acoustic packet /acomms/auvN/state (auv_interfaces/msg/AcousticPacket)
 from auv_common.core.acoustic import MODE_TRACK, decode_packet
 # scenario names given to --scenario
@@ -18,8 +18,8 @@ from auv_common.core.util import find_config
 # std_msgs/String (the latched /auvN/mode), a bag-level helper
 from auv_bag.serialize import raw_string
 
-__all__ = ['raw_cmd', 'raw_odom_state', 'raw_stamp_ns', 'decode_packet', 'MODE_TRACK',
-           'raw_string', 'raw_target', 'find_config']
+__all__ = ['raw_cmd', 'raw_odom_state', 'raw_stamp_ns', 'raw_twist_linear_xy',
+           'decode_packet', 'MODE_TRACK', 'raw_string', 'raw_target', 'find_config']
 
 
 def raw_target(buf: bytes) -> list:

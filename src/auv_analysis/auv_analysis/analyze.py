@@ -65,6 +65,8 @@ def _metrics(src: Path, loaded: Loaded) -> dict:
     metrics['source_kind'] = loaded.kind
     if loaded.scenario:
         metrics['scenario'] = loaded.scenario
+    if loaded.plant:
+        metrics['plant'] = loaded.plant
     if loaded.kind == 'bag':
         metrics['vehicle_topics'] = [f'/auv{i}' for i in loaded.histories.extra['vehicles']]
         metrics['config_source'] = loaded.config

@@ -8,6 +8,9 @@ matched by ``header.stamp`` (sim time ``t_k = k dt``, docs/INTERFACES.md, "Step 
 * ``/auvN/cmd`` (sensor_msgs/JointState) -> ``tau[k, N] = [effort[0], position[1]]``;
 * ``/auvN/reference`` (nav_msgs/Odometry, same layout) -> ``x_ref[k, N]``;
 * ``/target/odom`` (nav_msgs/Odometry) -> ``target[k] = [X, Y, psi, twist linear.x]``;
+* ``/ocean/current`` (geometry_msgs/TwistStamped, from the sim clock) -> ``current[k] =
+  [twist.linear.x, twist.linear.y]`` (Vx, Vy m/s, map), forward-filled like the others;
+  ``Histories.current`` is None for a bag without it;
 * the mode: from the acoustic packets ``/acomms/auvN/state`` (stamped, exact step) when
   recorded; else ``/auvN/mode`` (std_msgs/String, latched, published on change, no stamp),
   placed at the step of the latest sim time seen before it in the bag (the last ``/clock`` or
@@ -39,12 +42,13 @@ from auv_analysis.metrics import Histories
 from auv_analysis.run_info import DEFAULT_L, DEFAULT_W
 
 __all__ = ['AnalyzeError', 'histories_from_messages', 'route', 'collect', 'Streams',
-           'VEHICLE_TOPIC', 'PACKET_TOPIC', 'TARGET_TOPIC', 'CLOCK_TOPIC']
+           'VEHICLE_TOPIC', 'PACKET_TOPIC', 'TARGET_TOPIC', 'CLOCK_TOPIC', 'CURRENT_TOPIC']
 
 VEHICLE_TOPIC = re.compile(r'^/auv(\d+)/(odom|cmd|reference|mode)$')
 PACKET_TOPIC = re.compile(r'^/acomms/auv(\d+)/state$')   # the packet carries the mode, stamped
 TARGET_TOPIC = '/target/odom'
 CLOCK_TOPIC = '/clock'
+CURRENT_TOPIC = '/ocean/current'
 
 
 class AnalyzeError(ValueError):
@@ -59,6 +63,8 @@ def route(topic: str) -> Optional[tuple]:
         return 'target', None
     if topic == CLOCK_TOPIC:
         return 'clock', None
+    if topic == CURRENT_TOPIC:
+        return 'current', None
     m = PACKET_TOPIC.match(topic)
     if m is not None:
         return 'packet', int(m.group(1))
@@ -77,6 +83,7 @@ class Streams:
     mode_events: list = field(default_factory=list)     # (vehicle, sim ns or None, 0/1)
     packet_modes: list = field(default_factory=list)    # (vehicle, stamp ns, 0/1)
     slots: dict = field(default_factory=dict)           # vehicle -> {ns: (along, cross)}
+    current: dict = field(default_factory=dict)         # ns -> (Vx, Vy)
     now_ns: Optional[int] = None                        # latest sim time seen so far
 
     def _advance(self, ns: int) -> None:
@@ -100,6 +107,8 @@ class Streams:
             self.target[ns] = codecs.raw_target(data)
         elif kind == 'clock':
             self._advance(ns)
+        elif kind == 'current':
+            self.current[ns] = codecs.raw_twist_linear_xy(data)
         elif kind == 'packet':
             p = codecs.decode_packet(data)
             if p.sender != i or p.mode not in (0, 1):
@@ -285,9 +294,10 @@ def histories_from_messages(messages: Iterable[tuple[str, int, bytes]], *,
     present = np.array([[int(k) in st.odom[i] for i in vehicles] for k in st.grid])
     limits = {k: float(v) for k, v in (('thrust_max', thrust_max), ('rudder_max', rudder_max))
               if v is not None}
+    water = (_ffill(_by_step(s.current, dt * 1e9), st.grid, 2)[0] if s.current else None)
     h = Histories(t=st.grid.astype(float) * dt, mode=mode,
                   lead=np.argmax(present, axis=1).astype(np.int16), L=float(L), W=float(W),
                   track_slots=_slots(track_slots, vehicles, W),
-                  slot_offset=_slot_offsets(s, vehicles, st.grid, dt * 1e9),
+                  slot_offset=_slot_offsets(s, vehicles, st.grid, dt * 1e9), current=water,
                   extra={'vehicles': vehicles, 'dt': dt}, **arrays, **limits)
     return h, notes + filled + mode_notes

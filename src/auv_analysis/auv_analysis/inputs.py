@@ -37,6 +37,7 @@ class Loaded:
     kind: str                              # 'runner' | 'bag'
     scenario: Optional[str] = None
     config: Optional[str] = None           # where L, W, slots and dt came from (bags)
+    plant: Optional[str] = None            # vehicle.profile, when the run says (run.json)
     notes: list = field(default_factory=list)
     topics: list = field(default_factory=list)
 
@@ -162,4 +163,4 @@ def load_bag(path: Path, scenario: Optional[str] = None) -> Loaded:
     h, notes = histories_from_messages(_in_log_time_order(reader, topics), source=str(path),
                                        **info.histories_kwargs())
     return Loaded(histories=h, kind='bag', scenario=info.scenario, config=info.source,
-                  notes=list(info.notes) + notes, topics=sorted(topics))
+                  plant=info.plant, notes=list(info.notes) + notes, topics=sorted(topics))

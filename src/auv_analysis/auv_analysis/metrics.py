@@ -436,6 +436,8 @@ def summary_lines(m: dict) -> list[str]:
     for k, s in m['spacing'].items():
         lines.append(f'spacing {k}: {s["steady_m"]:.3f} m (W = {m["W_m"]:g} m, '
                      f'error {s["steady_error_m"]:+.3f} m)')
+    if m.get('plant'):
+        lines.append(f'plant {m["plant"]}')
     w = m.get('current')
     if w is not None:
         lines.append(f'ocean current {w["speed_mean_mps"]:.3f} m/s toward '

@@ -6,7 +6,10 @@ run folder and attached to the bag by the recorder)::
     {"format": "auv_run/1", "scenario": "scenario1", "seed": 1, "n_vehicles": 3,
      "dt": 0.05, "n_steps": 3000, "mode": "lockstep", "L": 15.0, "W": 10.0,
      "track_slots": [[0.0, 0.0], [0.0, 10.0], [0.0, -10.0]], "search_slots": [...],
-     "thrust_max": 19.845, "rudder_max": 0.2618}
+     "thrust_max": 19.845, "rudder_max": 0.2618, "plant": "seed", "current": {...}}
+
+(``plant`` and ``current``: the effective ``vehicle.profile`` and ``current`` section of
+the scenario, since the fossen plant and the ocean current; older run.json files lack them.)
 
 Bags recorded before run.json carry the scenario file as an attachment: it is read as plain
 YAML for the few keys needed (``name``, ``time.dt``, ``formation.L``, ``W``, ``track``), with
@@ -52,6 +55,8 @@ class RunInfo:
     track_slots: Optional[np.ndarray] = None    # (N, 2); None: line abreast at W
     thrust_max: Optional[float] = None          # N; None: the Histories default
     rudder_max: Optional[float] = None          # rad
+    plant: Optional[str] = None                 # vehicle.profile (seed, coupled, fossen)
+    current: Optional[dict] = None              # the scenario's current section
     notes: tuple = field(default=())
 
     def histories_kwargs(self) -> dict:
@@ -87,9 +92,15 @@ def from_run_json(text: str, source: str) -> RunInfo:
         raise ValueError(f'{source}: expected a run description (format {RUN_FORMAT}), '
                          f'found {found!r}')
     limits = {k: _number(doc, k, source) for k in ('thrust_max', 'rudder_max') if k in doc}
+    plant, water = doc.get('plant'), doc.get('current')
+    if plant is not None and not isinstance(plant, str):
+        raise ValueError(f'{source}: key plant: expected a string, found {plant!r}')
+    if water is not None and not isinstance(water, dict):
+        raise ValueError(f'{source}: key current: expected a mapping, found {water!r}')
     return RunInfo(source=source, scenario=doc.get('scenario'), dt=_number(doc, 'dt', source),
                    L=_number(doc, 'L', source), W=_number(doc, 'W', source),
-                   track_slots=_slots(doc.get('track_slots'), source, 'track_slots'), **limits)
+                   track_slots=_slots(doc.get('track_slots'), source, 'track_slots'),
+                   plant=plant, current=water, **limits)
 
 
 def _track_slots(track: Any, n: int, W: float, source: str) -> Optional[np.ndarray]:

@@ -299,6 +299,7 @@ def save(result: RunResult, out: Path) -> dict:
                comments='', fmt='%.10g')
     m = compute_metrics(h, links=result.links)
     m['scenario'] = result.scenario.name
+    m['plant'] = result.scenario.data['vehicle']['profile']
     m['monolithic_real_time_factor'] = result.real_time_factor
     m['gain_computations'] = [int(c) for c in result.n_relin]
     m['first_gain'] = [g[0][1].tolist() if g else None for g in result.gains]
