@@ -8,6 +8,8 @@
 #   --mode M            lockstep (default) | realtime
 #   --rtf F             real-time factor of the realtime mode (default 1.0)
 #   --duration S        sim duration in s (default: the scenario's)
+#   --plant P           seed | coupled | fossen (vehicle.profile; another plant brings its defaults)
+#   --current V,DEG     constant ocean current: V m/s toward DEG deg (map, ccw from x)
 #   --out DIR           output folder (default runs/<scenario>-<timestamp>)
 #   --domain-id ID      ROS_DOMAIN_ID (default: a random id in 1..100)
 #   --no-record         do not start the MCAP recorder
@@ -31,13 +33,15 @@
 # line otherwise; 2 for bad options or a bad scenario.
 set -u
 
-usage() { sed -n '2,30p' "$0" | sed 's/^# \{0,1\}//'; }
+usage() { sed -n '2,32p' "$0" | sed 's/^# \{0,1\}//'; }
 
 SCENARIO=scenario1
 VEHICLES=''
 MODE=lockstep
 RTF=1.0
 DURATION=''
+PLANT=''
+CURRENT=''
 OUT=''
 DOMAIN=''
 RECORD=1
@@ -53,6 +57,8 @@ while [ $# -gt 0 ]; do
     --mode) MODE="${2:?--mode needs a value}"; shift 2 ;;
     --rtf) RTF="${2:?--rtf needs a value}"; shift 2 ;;
     --duration) DURATION="${2:?--duration needs a value}"; shift 2 ;;
+    --plant) PLANT="${2:?--plant needs a value}"; shift 2 ;;
+    --current) CURRENT="${2:?--current needs a value}"; shift 2 ;;
     --out) OUT="${2:?--out needs a value}"; shift 2 ;;
     --domain-id) DOMAIN="${2:?--domain-id needs a value}"; shift 2 ;;
     --no-record) RECORD=0; shift ;;
@@ -106,10 +112,15 @@ mp=("$WS/install/auv_bringup/lib/auv_bringup/make_params" "$SCENARIO" --out "$OU
 [ -n "$VEHICLES" ] && mp+=(--vehicles "$VEHICLES")
 [ -n "$DURATION" ] && mp+=(--duration "$DURATION")
 [ $RECORD -eq 0 ] && mp+=(--no-record)
-if ! "${mp[@]}"; then
+[ -n "$PLANT" ] && mp+=("--plant=$PLANT")
+[ -n "$CURRENT" ] && mp+=("--current=$CURRENT")   # = : a negative value is no option
+"${mp[@]}"; rc=$?
+if [ $rc -ne 0 ]; then
   # nothing ran: remove the output directory again if it is still empty
   rmdir "$LOGS" "$OUT" 2>/dev/null
-  echo "run_formation: make_params failed for scenario $SCENARIO" >&2; exit 2
+  # exit 2: make_params printed the one-line reason (option, expected, found)
+  [ $rc -eq 2 ] || echo "run_formation: make_params failed for scenario $SCENARIO" >&2
+  exit 2
 fi
 PARAMS="$OUT/params.yaml"
 [ -f "$PARAMS" ] && [ -f "$OUT/nodes.txt" ] || {
