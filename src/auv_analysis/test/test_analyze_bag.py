@@ -212,6 +212,47 @@ def test_old_bag_reads_the_scenario_attachment_as_plain_yaml(run, old_bag_dir, t
     assert loaded.histories.extra['dt'] == sc.dt
 
 
+def _current(t: float, vx: float, vy: float):
+    from geometry_msgs.msg import TwistStamped
+    m = TwistStamped()
+    m.header.stamp = _time(t)
+    m.header.frame_id = 'map'
+    m.twist.linear.x, m.twist.linear.y = float(vx), float(vy)
+    return m
+
+
+def test_fossen_bag_in_a_current_is_self_describing(tmp_path):
+    """/ocean/current (one TwistStamped per step, as the sim clock publishes it) becomes
+    Histories.current; run.json gives the plant: the runner's metrics, with no flags."""
+    from auv_bringup.scenario import cli_overrides
+    sc = load_scenario('scenario1', duration=20.0,
+                       overrides=cli_overrides(plant='fossen', current='0.3,150'))
+    r = runner.run(sc)
+    h = r.histories
+
+    def messages():
+        for topic, ns, msg in graph_messages(h, sc.dt):
+            if topic == '/clock':
+                k = int(round(ns / (sc.dt * 1e9)))
+                yield '/ocean/current', ns, _current(k * sc.dt, *h.current[k])
+            yield topic, ns, msg
+    described = json.dumps(run_description(sc, build_configs(sc), 'lockstep'))
+    bag = _write_bag(tmp_path / 'fossen_bag', messages(),
+                     attachments=[('run.json', described.encode())])
+    loaded = inputs.load_bag(bag)
+    assert loaded.plant == 'fossen' and loaded.notes == []
+    np.testing.assert_array_equal(loaded.histories.current, h.current)
+    out = tmp_path / 'ana'
+    assert analyze.main([str(bag), '--out', str(out), '--no-figures']) == 0
+    got = json.loads((out / 'metrics.json').read_text())
+    want = compute_metrics(h)
+    assert want['current']['speed_mean_mps'] == pytest.approx(0.3, abs=1e-12)
+    _assert_metrics_equal(got['current'], want['current'])
+    assert got['plant'] == 'fossen'
+    assert 'current' not in compute_metrics(inputs.load_bag(_write_bag(
+        tmp_path / 'no_current', graph_messages(h, sc.dt))).histories)
+
+
 def _cli(*args):
     return subprocess.run([sys.executable, '-m', 'auv_analysis.analyze', *args],
                           capture_output=True, text=True, timeout=120,

@@ -305,8 +305,8 @@ def _recorder_params(sc: Scenario, out: Path, mode: str) -> dict:
     return {'ros__parameters': {
         'output': str((out / 'bag').resolve()), 'use_sim_time': True, 'seed': sc.seed,
         'config_files': [str(sc.path.resolve()), str(vehicle_params_path(sc)),
-                         str((out / 'run.json').resolve()),
-                         str((out / RESOLVED_SCENARIO).resolve())],
+                         str((out / RESOLVED_SCENARIO).resolve()),
+                         str((out / 'run.json').resolve())],
         'ready_topics': T.lockstep_topics(sc.n_vehicles),
         # lockstep: the bag must hold every step of the per-step topics (the launcher
         # waits for the recorder's 'complete' line before it stops the graph)

@@ -1,6 +1,7 @@
 """Scenario plant and current: the plant defaults, the ``plants`` section, ``current``, the
 ``--plant`` / ``--current`` helper and its one-line errors (pure, no ROS)."""
 
+import json
 import math
 
 import pytest
@@ -179,7 +180,21 @@ def test_make_params_takes_the_same_options(capsys, tmp_path):
     assert dyn['current_speed'] == 0.3 and dyn['current_model'] == 'constant'
     assert math.isclose(dyn['current_direction'], math.radians(150.0))
     assert 'current_speed_limits' not in dyn              # no empty arrays in a params file
+    clock = doc['/sim_clock']['ros__parameters']          # it publishes /ocean/current
+    assert {k: v for k, v in clock.items() if k.startswith('current_')} == {
+        k: v for k, v in dyn.items() if k.startswith('current_')}
     capsys.readouterr()
+    assert main(['scenario3', '--out', str(tmp_path / 'f'), '--plant', 'fossen',
+                 '--current=0.25,-30', '--vehicles', '4']) == 0
+    run = json.loads((tmp_path / 'f' / 'run.json').read_text())
+    assert run['plant'] == 'fossen' and run['current']['model'] == 'constant'
+    assert (run['current']['speed'], run['current']['direction_deg']) == (0.25, -30.0)
+    want = load_scenario('scenario3', n_vehicles=4, overrides=cli_overrides(
+        plant='fossen', current='0.25,-30')).data
+    assert load_scenario(str(tmp_path / 'f' / 'resolved_scenario.yaml')).data == want
+    rec = yaml.safe_load((tmp_path / 'f' / 'params.yaml').read_text())['/recorder']
+    assert str((tmp_path / 'f' / 'resolved_scenario.yaml').resolve()) in rec[
+        'ros__parameters']['config_files']
     assert main(['scenario1', '--out', str(tmp_path / 'q'), '--plant', 'remus']) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert err == ["make_params: --plant: expected one of seed, coupled, fossen, found "

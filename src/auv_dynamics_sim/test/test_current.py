@@ -143,6 +143,23 @@ def test_dynamics_node_parameters_build_the_same_field():
         P.build_current({'index': 0, 'current_model': 'tidal'}, '/auv0/dynamics_sim')
 
 
+def test_sim_clock_parameters_build_the_field_of_the_dynamics():
+    """The sim clock publishes /ocean/current from the same current_* parameters."""
+    from auv_dynamics_sim import params as P
+    water = {'dt': 0.05, 'current_model': 'random_walk', 'current_speed': 0.5,
+             'current_direction': 30 * D2R, 'current_speed_sigma': 0.007,
+             'current_direction_sigma': 0.5 * D2R, 'current_seed': 3}
+    dyn = P.build({'index': 1, 'profile': 'fossen', **water}, '/auv1/dynamics_sim')
+    clock = P.build_clock({'n_steps': 10, **water}, '/sim_clock')
+    assert dyn.current == clock.current and dyn.current.model == 'random_walk'
+    assert dyn.initial_state.shape == (8,)
+    assert CurrentField(dyn.current).current_at(777) == CurrentField(clock.current).current_at(
+        777)
+    assert P.build_clock({'n_steps': 10}).current.still
+    with pytest.raises(ValueError, match=r'^/sim_clock: parameter current_speed: expected '):
+        P.build_clock({'n_steps': 10, 'current_speed': -1.0}, '/sim_clock')
+
+
 def test_dynamics_node_initial_state_is_sized_by_the_profile():
     from auv_dynamics_sim import params as P
     x6 = [1.5, 0.0, 0.0, 2.0, 3.0, 0.5]
