@@ -146,7 +146,7 @@ def test_bad_yaml_and_missing_spec(tmp_path):
 
 
 def test_shipped_specs_resolve():
-    for name, n in (('loss_latency', 48), ('spacing_current', None)):
+    for name, n in (('loss_latency', 48), ('spacing_latency', 60), ('spacing_current', 20)):
         cases = sp.resolve(sp.load_spec(name))
         assert n is None or len(cases) == n
         assert len({c.key for c in cases}) == len(cases)
