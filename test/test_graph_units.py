@@ -197,7 +197,6 @@ def test_cmd_codec_matches_rclpy(frame):
     assert C.raw_cmd(serialize_message(other)) == (4.0, 2.0)
 
 
-
 @pytest.mark.parametrize('frame', ['map', '', 'abc', 'abcd', 'abcde'])
 def test_twist_stamped_codec_matches_rclpy(frame):
     from geometry_msgs.msg import TwistStamped

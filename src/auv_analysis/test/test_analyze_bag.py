@@ -222,8 +222,11 @@ def _current(t: float, vx: float, vy: float):
 
 
 def test_fossen_bag_in_a_current_is_self_describing(tmp_path):
-    """/ocean/current (one TwistStamped per step, as the sim clock publishes it) becomes
-    Histories.current; run.json gives the plant: the runner's metrics, with no flags."""
+    """Analyse a fossen bag in a current with no flags: the runner's metrics.
+
+    /ocean/current (one TwistStamped per step, as the sim clock publishes it) becomes
+    Histories.current; run.json gives the plant.
+    """
     from auv_bringup.scenario import cli_overrides
     sc = load_scenario('scenario1', duration=20.0,
                        overrides=cli_overrides(plant='fossen', current='0.3,150'))
