@@ -152,6 +152,7 @@ def load_bag(path: Path, scenario: Optional[str] = None) -> Loaded:
     """A recorded bag (rosbag2 folder or ``.mcap`` file); ``scenario`` for a bag without
     a stored run description (a run.json, a scenario file or name)."""
     from auv_bag.reader import BagReader
+    path = Path(path)
     reader = BagReader(path)
     topics = reader.topics()
     vehicles = sorted({int(m.group(1)) for t in topics if (m := _ODOM.match(t))})

@@ -184,6 +184,7 @@ def test_mcap_file_and_default_configuration(run, bag_dir, tmp_path):
     sc, r = run
     (mcap_file,) = sorted(bag_dir.glob('*.mcap'))
     assert inputs.load_bag(mcap_file).scenario == 'scenario1'
+    assert inputs.load_bag(str(mcap_file)).scenario == 'scenario1'     # a str path too
     plain = _write_bag(tmp_path / 'plain', graph_messages(r.histories, sc.dt))
     loaded = inputs.load_bag(plain)
     assert loaded.config.startswith('defaults') and loaded.notes[0] == loaded.config
