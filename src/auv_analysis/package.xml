@@ -22,6 +22,7 @@
        write bags from real messages (nav_msgs, sensor_msgs, std_msgs, rosgraph_msgs).
        auv_bringup is not declared: it depends on this package, and the workspace test
        suite (make test) runs with everything built. -->
+  <test_depend>geometry_msgs</test_depend>
   <test_depend>nav_msgs</test_depend>
   <test_depend>sensor_msgs</test_depend>
   <test_depend>std_msgs</test_depend>
