@@ -32,6 +32,7 @@ import numpy as np
 import yaml
 
 from auv_analysis._codecs import find_config
+from auv_common.core.util import parse_yaml_strict, read_text_utf8
 
 __all__ = ['RUN_FILE', 'RUN_FORMAT', 'RunInfo', 'from_run_json', 'from_scenario_yaml',
            'defaults', 'from_texts', 'from_argument', 'DEFAULT_L', 'DEFAULT_W']
@@ -164,10 +165,11 @@ def from_argument(arg: str, n_vehicles: int) -> RunInfo:
         except FileNotFoundError:
             raise ValueError(f'--scenario {arg}: expected a run.json, a scenario file or a '
                              'shipped scenario name, found no such file') from None
-    text = path.read_text(encoding='utf-8')
+    text = read_text_utf8(path)                     # one line: file and byte offset
     if path.suffix == '.json':
         info = from_run_json(text, str(path))
     else:
+        parse_yaml_strict(text, path)               # one line: a duplicate key, bad YAML
         info = from_scenario_yaml(text, n_vehicles, str(path))
     if info is None:
         raise ValueError(f'--scenario {arg}: expected a scenario (keys name, formation), found '

@@ -40,9 +40,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-import yaml
-
-from auv_common.core.util import find_config
+from auv_common.core.util import find_config, load_yaml_strict, YamlFileError
 from auv_lq_controller.lq import PRINTED_K
 
 REQUIRED = object()
@@ -560,12 +558,9 @@ def load_scenario(name_or_path, n_vehicles: int | None = None,
     path = resolve_scenario_path(name_or_path)
     src = str(path)
     try:
-        raw = yaml.safe_load(path.read_text())
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, 'problem_mark', None)
-        where = f' (line {mark.line + 1})' if mark else ''
-        raise ScenarioError(f'{src}: not valid YAML{where}: '
-                            f'{getattr(exc, "problem", exc)}') from None
+        raw = load_yaml_strict(path)
+    except YamlFileError as exc:
+        raise ScenarioError(str(exc)) from None
     except OSError as exc:
         raise ScenarioError(f'{src}: cannot read: {exc.strerror}') from None
     raw = resolve_plant(raw, overrides or {}, src)

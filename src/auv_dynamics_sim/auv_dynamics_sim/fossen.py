@@ -3,7 +3,7 @@ REMUS 100 horizontal-plane (surge, sway, yaw) model after Fossen, with ocean cur
 
 Profile ``'fossen'`` of :mod:`auv_dynamics_sim.model` (``load_params(profile='fossen')``,
 ``derivatives`` and ``rk4_step`` dispatch here).  Pure module: ``math``, ``numpy`` and
-``yaml`` (imported lazily by :func:`load_fossen`); no ROS, no scipy.  Written by the team
+``yaml`` (through ``auv_common.core.util.load_yaml_strict``); no ROS, no scipy.  Written by the team
 from the equations of
 
 * PVS  -- T. I. Fossen, *PythonVehicleSimulator*, ``src/python_vehicle_simulator/
@@ -103,7 +103,7 @@ import numbers
 from pathlib import Path
 from typing import Any, Mapping, Sequence
 
-from auv_common.core.util import find_config
+from auv_common.core.util import find_config, load_yaml_strict
 import numpy as np
 
 PROFILE = 'fossen'
@@ -397,14 +397,8 @@ def load_fossen(path: str | Path | None = None) -> FossenParams:
     FileNotFoundError
 
     """
-    import yaml  # lazy: the dynamics themselves need only math and numpy
-
     p = Path(path) if path is not None else default_config_path()
-    with open(p, encoding='utf-8') as fh:
-        try:
-            data = yaml.safe_load(fh)
-        except yaml.YAMLError as exc:
-            raise ValueError(f'{p}: not valid YAML: {" ".join(str(exc).split())}') from None
+    data = load_yaml_strict(p)          # YamlFileError (a ValueError): one line
     if isinstance(data, dict) and len(data) == 1:
         (only,) = data.values()
         if isinstance(only, dict) and 'ros__parameters' in only:

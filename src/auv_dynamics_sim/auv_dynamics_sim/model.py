@@ -78,9 +78,8 @@ import numbers
 from pathlib import Path
 from typing import Any, ClassVar, Mapping, Sequence
 
-from auv_common.core.util import find_config
+from auv_common.core.util import find_config, load_yaml_strict
 import numpy as np
-import yaml
 
 THESIS_PROFILES = ('seed', 'coupled')
 PROFILES = ('seed', 'coupled', 'fossen')
@@ -381,12 +380,7 @@ def load_params(path: str | Path | None = None, profile: str | None = 'seed',
     if profile is not None and profile not in THESIS_PROFILES:
         raise ValueError(f'{p}: key {"profile"!r}: expected one of {list(PROFILES)}, found '
                          f'{profile!r}')
-    with open(p, encoding='utf-8') as fh:
-        try:
-            data = yaml.safe_load(fh)
-        except yaml.YAMLError as exc:
-            msg = ' '.join(str(exc).split())
-            raise ValueError(f'{p}: not valid YAML: {msg}') from None
+    data = load_yaml_strict(p)          # YamlFileError (a ValueError): one line
     if isinstance(data, dict) and len(data) == 1:
         (only,) = data.values()
         if isinstance(only, dict) and 'ros__parameters' in only:

@@ -49,11 +49,10 @@ from dataclasses import dataclass
 import math
 import sys
 
-from auv_common.core.util import find_config
+from auv_common.core.util import find_config, load_yaml_strict
 from auv_dynamics_sim.model import load_params, RemusParams, rk4_step
 from auv_lq_controller.lq import ControllerConfig, LQTracker
 import numpy as np
-import yaml
 
 __all__ = ['TrialResult', 'load_table41', 'run_trial', 'run_table', 'table_lines', 'main']
 
@@ -103,8 +102,7 @@ class TrialResult:
 def load_table41(path=None) -> dict:
     """Load the Table 4.1 set-up (``config/table4_1.yaml`` unless ``path`` is given)."""
     p = find_config('table4_1.yaml', 'auv_lq_controller') if path is None else path
-    with open(p, encoding='utf-8') as fh:
-        return yaml.safe_load(fh)
+    return load_yaml_strict(p)
 
 
 def run_trial(setup: dict, trial: int, params: RemusParams | None = None,
@@ -185,7 +183,7 @@ def main(argv=None) -> int:
         setup = load_table41(args.setup)
         policy = 'fixed' if args.law == 'seed' else 'scheduled'
         results = run_table(setup, law=args.law, gain_policy=policy)
-    except (OSError, KeyError, ValueError, yaml.YAMLError) as exc:
+    except (OSError, KeyError, ValueError) as exc:
         print(f'table4_1: {args.setup or "table4_1.yaml"}: {exc}', file=sys.stderr)
         return 2
     print('\n'.join(table_lines(results)))

@@ -249,17 +249,14 @@ def parse_conditions(raw, src: str) -> list[dict]:
 
 def load_conditions(path) -> list[dict]:
     """Read and check a conditions file (:func:`parse_conditions`)."""
-    import yaml
+    from auv_common.core.util import YamlFileError, load_yaml_strict
     p = Path(path)
     try:
-        raw = yaml.safe_load(p.read_text())
+        raw = load_yaml_strict(p)
     except OSError as exc:
         raise ConditionsError(f'{p}: cannot read: {exc.strerror or exc}') from None
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, 'problem_mark', None)
-        where = f' (line {mark.line + 1})' if mark else ''
-        raise ConditionsError(f'{p}: not valid YAML{where}: '
-                              f'{getattr(exc, "problem", exc)}') from None
+    except YamlFileError as exc:
+        raise ConditionsError(str(exc)) from None
     return parse_conditions(raw, str(p))
 
 

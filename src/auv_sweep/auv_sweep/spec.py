@@ -259,18 +259,15 @@ def parse_spec(raw, src: Path, text: str = '') -> Spec:
 
 def load_spec(name_or_path) -> Spec:
     """Read and structurally check a spec (:func:`parse_spec`)."""
-    import yaml
+    from auv_common.core.util import YamlFileError, parse_yaml_strict, read_text_utf8
     path = find_spec_path(name_or_path)
     try:
-        text = path.read_text()
-        raw = yaml.safe_load(text)
+        text = read_text_utf8(path)
+        raw = parse_yaml_strict(text, path)
     except OSError as exc:
         raise SpecError(f'{path}: cannot read: {exc.strerror or exc}') from None
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, 'problem_mark', None)
-        where = f' (line {mark.line + 1})' if mark else ''
-        raise SpecError(f'{path}: not valid YAML{where}: '
-                        f'{getattr(exc, "problem", exc)}') from None
+    except YamlFileError as exc:
+        raise SpecError(str(exc)) from None
     return parse_spec(raw, path, text)
 
 

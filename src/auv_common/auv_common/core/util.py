@@ -81,3 +81,97 @@ def find_config(name: str, package: str) -> Path:
         f'{package} not installed: source scripts/env.sh)'
     raise FileNotFoundError(f'config file {name!r} of package {package} not found; '
                             f'searched: {where}')
+
+
+# ---- YAML files: strict reading (one-line errors naming the file) -----------------------------
+
+class YamlFileError(ValueError):
+    """A YAML file that cannot be used: one line naming the file, what and where."""
+
+
+def read_text_utf8(path) -> str:
+    """Return the text of ``path`` decoded as UTF-8 (``OSError`` when it cannot be read).
+
+    Raises
+    ------
+    YamlFileError
+        ``<path>: not UTF-8 text: byte 0xNN at offset N (line L) cannot be decoded``.
+    """
+    p = Path(path)
+    data = p.read_bytes()
+    try:
+        return data.decode('utf-8')
+    except UnicodeDecodeError as exc:
+        line = data.count(b'\n', 0, exc.start) + 1
+        raise YamlFileError(f'{p}: not UTF-8 text: byte 0x{data[exc.start]:02x} at offset '
+                            f'{exc.start} (line {line}) cannot be decoded; expected a UTF-8 '
+                            f'file') from None
+
+
+def _strict_loader():
+    """Build a yaml SafeLoader (libyaml's when present) whose mappings refuse duplicates."""
+    import yaml
+    base = getattr(yaml, 'CSafeLoader', yaml.SafeLoader)
+
+    class StrictLoader(base):
+        def construct_mapping(self, node, deep=False):
+            if isinstance(node, yaml.MappingNode):
+                seen = {}
+                for key_node, _value in node.value:
+                    if key_node.tag == 'tag:yaml.org,2002:merge':
+                        continue            # '<<': merged keys may be overridden
+                    key = self.construct_object(key_node, deep=True)
+                    try:
+                        first = seen.get(key)
+                    except TypeError:       # unhashable key: yaml's own error below
+                        continue
+                    if first is not None:
+                        raise _DuplicateKey(key, key_node.start_mark.line + 1, first + 1)
+                    seen[key] = key_node.start_mark.line
+            return super().construct_mapping(node, deep=deep)
+
+    StrictLoader.add_constructor('tag:yaml.org,2002:map', StrictLoader.construct_yaml_map)
+    return StrictLoader
+
+
+class _DuplicateKey(Exception):
+    def __init__(self, key, line: int, first: int):
+        super().__init__(key)
+        self.key, self.line, self.first = key, line, first
+
+
+_LOADER = []
+
+
+def parse_yaml_strict(text: str, source) -> object:
+    """YAML ``text`` (from ``source``, named in errors) -> data; duplicate keys refused.
+
+    Raises
+    ------
+    YamlFileError
+        ``<source>: duplicate key 'k' at line L (first at line F); expected each key once
+        in a mapping`` or ``<source>: not valid YAML (line L): <problem>``.
+    """
+    import yaml
+    if not _LOADER:
+        _LOADER.append(_strict_loader())
+    try:
+        return yaml.load(text, Loader=_LOADER[0])   # noqa: S506 - a SafeLoader
+    except _DuplicateKey as exc:
+        raise YamlFileError(f'{source}: duplicate key {exc.key!r} at line {exc.line} (first '
+                            f'at line {exc.first}); expected each key once in a '
+                            f'mapping') from None
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, 'problem_mark', None)
+        where = f' (line {mark.line + 1})' if mark else ''
+        problem = ' '.join(str(getattr(exc, 'problem', None) or exc).split())
+        raise YamlFileError(f'{source}: not valid YAML{where}: {problem}') from None
+
+
+def load_yaml_strict(path) -> object:
+    """Read a YAML file strictly: UTF-8 only, no duplicate keys (:func:`parse_yaml_strict`).
+
+    ``OSError`` when the file cannot be read; :class:`YamlFileError` (one line naming the
+    file and the byte offset, or the key and its line) when its content is not usable.
+    """
+    return parse_yaml_strict(read_text_utf8(path), Path(path))
