@@ -395,7 +395,10 @@ def test_fuzzed_inputs_rejected_and_counted(tmp_path, mode):
     duration, rtf = (1500.0, 1.0) if mode == 'lockstep' else ((FUZZ_S + 15.0) * 4, 4.0)
     params = write_params(tmp_path / 'params', 'scenario1', N_VEH, duration, mode=mode,
                           rtf=rtf)
-    with GraphRun(params, tmp_path / 'g', probe=False, linger=60.0) as g:
+    # the fuzzer publishes every node's inputs on purpose: trusted by name (else the first
+    # message of a publisher the topic table does not name stops a lockstep node)
+    trust = {'/**': {'trusted_publishers': ['/fuzzer']}}
+    with GraphRun(params, tmp_path / 'g', probe=False, linger=60.0, extra_params=trust) as g:
         fz = Fuzzer(g.domain_id, N_VEH, g.dt,
                     ahead=(50, 3000) if mode == 'lockstep' else (0, 1))
         try:

@@ -95,7 +95,8 @@ def test_controller_replayed_from_the_bag_reproduces_its_commands(recorded, tmp_
             procs.append(start_process(
                 [ws_executable('auv_lq_controller', 'lq_controller'), '--ros-args', '-r',
                  '__ns:=/auv1', '--params-file', out / 'params.yaml',
-                 '-p', 'wait_for_consumers:=false'], env, tmp_path,
+                 '-p', 'wait_for_consumers:=false', '-p', "trusted_publishers:=['/player']"],
+                env, tmp_path,
                 name='lq_controller'))
             procs.append(start_process(
                 [ws_executable('auv_bag', 'play'), out / 'bag', '--topics', '/auv1/odom',

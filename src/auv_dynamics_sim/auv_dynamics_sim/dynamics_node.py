@@ -35,7 +35,7 @@ from auv_common.core.codecs import OdomCodec, encode_tf, raw_cmd, raw_step
 from auv_common.core.lockstep import REJECTED
 from auv_common.ros.graph_node import GraphNode
 from auv_common.ros.main import main_for
-from auv_common.ros.qos import LOCKSTEP_PUB_QOS, LOCKSTEP_QOS, TF_QOS
+from auv_common.ros.qos import LOCKSTEP_PUB_QOS, TF_QOS
 from auv_dynamics_sim import params as P
 from auv_dynamics_sim.current import CurrentField
 from auv_dynamics_sim.model import rk4_step
@@ -61,15 +61,13 @@ class DynamicsNode(GraphNode):
         self.frame = f'auv{i}/base_link'
         self.pub_tf = (self.create_publisher(TFMessage, T.topic('tf'), TF_QOS)
                        if self.flat['publish_tf'] else None)
-        self.sub_cmd = self.create_subscription(JointState, 'cmd', self.on_cmd, LOCKSTEP_QOS,
-                                                raw=True)
+        self.sub_cmd = self.subscribe_input(JointState, 'cmd', self.on_cmd)
         self.expect(self.pub_odom, consumers=T.consumers('odom', i, lockstep=not self.realtime))
         self.expect(self.sub_cmd, 1)
         self.cmd_topic = T.topic('cmd', i)
         self._late = self.republish_to_late(self.pub_odom)
         if not self.realtime:
-            self.sub_clock = self.create_subscription(Clock, T.topic('clock'), self.on_clock,
-                                                      LOCKSTEP_QOS, raw=True)
+            self.sub_clock = self.subscribe_input(Clock, T.topic('clock'), self.on_clock)
             self.expect(self.sub_clock, 1)
         self.announce_when_ready()
 

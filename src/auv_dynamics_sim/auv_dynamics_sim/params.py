@@ -40,7 +40,7 @@ from typing import Any
 
 import numpy as np
 
-from auv_common.core.params_spec import (INDEX_SPEC, MODES, TIME_SPECS, ParamSpec,
+from auv_common.core.params_spec import (INDEX_SPEC, MODES, TIME_SPECS, TRUST_SPEC, ParamSpec,
                                          validate_flat)
 from auv_dynamics_sim.current import MODELS as CURRENT_MODELS
 
@@ -114,6 +114,7 @@ CLOCK_SPECS = [
     ParamSpec('linger', 0.5, 'wall time the clock stays up after publishing done', 's',
               min=0.0, max=60.0),
     *CURRENT_SPECS,
+    TRUST_SPEC,
 ]
 _CURRENT_NAMES = frozenset(s.name for s in CURRENT_SPECS)
 
@@ -174,6 +175,7 @@ class ClockConfig:
     linger: float
     wait_for_consumers: bool = True
     current: Any = None               # CurrentConfig published on /ocean/current
+    trusted_publishers: tuple = ()
 
 
 def build(flat: dict, source: str = 'dynamics_sim') -> DynamicsConfig:

@@ -63,9 +63,13 @@ from auv_common.core.codecs import encode_clock, raw_cmd, raw_step, TwistStamped
 from auv_common.core.topics import expected_nodes  # noqa: F401 (the graph's node list)
 from auv_common.ros.graph_node import ALIVE_TOPIC, READY_TOPIC, STATUS_TOPIC, GraphNode
 from auv_common.ros.main import main_for
-from auv_common.ros.qos import LATCHED_QOS, LOCKSTEP_PUB_QOS, LOCKSTEP_QOS, READY_READER_QOS
+from auv_common.ros.qos import LATCHED_QOS, LOCKSTEP_PUB_QOS, READY_READER_QOS
 from auv_dynamics_sim import params as P
 from auv_dynamics_sim.current import CurrentField
+
+
+def _ignore(_data: bytes) -> None:
+    """Drop a /clock message of the clock's own (only its publisher is of interest)."""
 
 
 class SimClockNode(GraphNode):
@@ -95,7 +99,11 @@ class SimClockNode(GraphNode):
         self.sub_ready = self.create_subscription(String, READY_TOPIC, self.on_ready_msg,
                                                   READY_READER_QOS)
         self._subscribe_vehicles()
+        # /clock itself, read back: a second publisher on it (another clock, a replayed bag)
+        # fails the run here (lockstep), whoever else reads /clock
+        self.sub_own_clock = self.subscribe_input(Clock, T.topic('clock'), _ignore)
         # every node's TimeSource (best effort) + every lockstep/realtime own subscription
+        # (the one above is a reader outside the consumers: :meth:`unmatched` adds it)
         n_nodes = 3 * self.n_veh + 1
         own = self.n_veh if not self.realtime else n_nodes
         self.expect(self.pub_clock, n_nodes + own, T.topic('clock'),
@@ -114,13 +122,11 @@ class SimClockNode(GraphNode):
         self.subs = []
         for i in range(self.n_veh):
             if not self.realtime:
-                self.subs.append(self.create_subscription(
-                    Odometry, T.topic('odom', i), lambda m, i=i: self.on_odom(i, m),
-                    LOCKSTEP_QOS, raw=True))
+                self.subs.append(self.subscribe_input(
+                    Odometry, T.topic('odom', i), lambda m, i=i: self.on_odom(i, m)))
                 self.expect(self.subs[-1], 1)
-            self.subs.append(self.create_subscription(
-                JointState, T.topic('cmd', i), lambda m, i=i: self.on_cmd(i, m),
-                LOCKSTEP_QOS, raw=True))
+            self.subs.append(self.subscribe_input(
+                JointState, T.topic('cmd', i), lambda m, i=i: self.on_cmd(i, m)))
             self.expect(self.subs[-1], 1)
 
     # ---- start ---------------------------------------------------------------------------
@@ -252,6 +258,14 @@ class SimClockNode(GraphNode):
         print(f'[sim_clock] DONE {text}', flush=True)
         self.create_timer(max(self.config.linger, 0.001), lambda: self.finish(0),
                           clock=self._steady)
+
+    def on_halt(self, text: str) -> None:
+        """Fail the run: a foreign publisher on an input (status, no more steps)."""
+        if not self.finished_run:
+            self.running = False
+            self.finished_run = True
+            self._status('failed: ' + text)
+            print(f'[sim_clock] FAILED {text}', flush=True)
 
     def _fail(self, text: str) -> None:
         if self.finished_run:

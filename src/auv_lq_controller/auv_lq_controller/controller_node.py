@@ -26,7 +26,7 @@ from auv_common.core.codecs import CmdCodec, odom_fields, raw_odom_state
 from auv_common.core.lockstep import REJECTED
 from auv_common.ros.graph_node import GraphNode
 from auv_common.ros.main import main_for
-from auv_common.ros.qos import LATCHED_QOS, LOCKSTEP_PUB_QOS, LOCKSTEP_QOS
+from auv_common.ros.qos import LATCHED_QOS, LOCKSTEP_PUB_QOS
 from auv_lq_controller import params as P
 from auv_lq_controller.conversions import gain_msg, operating_point_msg
 from auv_lq_controller.lq import LQTracker
@@ -54,9 +54,8 @@ class ControllerNode(GraphNode):
         self.pub_op = self.create_publisher(Float64MultiArray, 'lq/operating_point',
                                             LATCHED_QOS)
         self.topics = {name: T.topic(name, i) for name in INPUTS}
-        self.subs = {name: self.create_subscription(
-            Odometry, name, lambda m, name=name: self.on_input(name, m), LOCKSTEP_QOS,
-            raw=True) for name in INPUTS}
+        self.subs = {name: self.subscribe_input(
+            Odometry, name, lambda m, name=name: self.on_input(name, m)) for name in INPUTS}
         self.expect(self.pub_cmd, consumers=T.consumers('cmd', i))
         for sub in self.subs.values():
             self.expect(sub, 1)

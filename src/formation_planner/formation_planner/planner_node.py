@@ -39,7 +39,7 @@ from auv_common.core.lockstep import REJECTED, RejectInput
 from auv_common.ros.graph_node import GraphNode
 from auv_common.ros.main import main_for
 from auv_common.ros.params import ParamError
-from auv_common.ros.qos import LATCHED_QOS, LOCKSTEP_PUB_QOS, LOCKSTEP_QOS
+from auv_common.ros.qos import LATCHED_QOS, LOCKSTEP_PUB_QOS
 from formation_planner import params as P
 from formation_planner.acomms import AcousticChannel, total_counters
 from formation_planner.conversions import PacketCodec, packet_numbers
@@ -88,19 +88,16 @@ class PlannerNode(GraphNode):
         self.pub_markers = (self.create_publisher(MarkerArray, 'formation/markers',
                                                   LOCKSTEP_PUB_QOS)
                             if self.viz_period > 0 else None)
-        self.sub_odom = self.create_subscription(Odometry, 'odom', self.on_odom, LOCKSTEP_QOS,
-                                                 raw=True)
-        self.sub_contacts = self.create_subscription(PoseArray, 'sonar/contacts',
-                                                     self.on_contacts, LOCKSTEP_QOS, raw=True)
+        self.sub_odom = self.subscribe_input(Odometry, 'odom', self.on_odom)
+        self.sub_contacts = self.subscribe_input(PoseArray, 'sonar/contacts', self.on_contacts)
         self.expect(self.pub_state, consumers=T.consumers('packet', i, n))
         self.expect(self.pub_ref, consumers=T.consumers('reference', i))
         self.expect(self.sub_odom, 1)
         self.expect(self.sub_contacts, 1)
         self._subs = []
         for j in self.peers_idx:
-            sub = self.create_subscription(AcousticPacket, T.topic('packet', j),
-                                           lambda m, j=j: self.on_peer(j, m),
-                                           LOCKSTEP_QOS, raw=True)
+            sub = self.subscribe_input(AcousticPacket, T.topic('packet', j),
+                                       lambda m, j=j: self.on_peer(j, m))
             self._subs.append(sub)
             self.expect(sub, 1)
         self.t_odom, self.t_contacts = T.topic('odom', i), T.topic('contacts', i)

@@ -23,7 +23,7 @@ from auv_common.core.codecs import (contacts_poses, encode_tf, odom_fields, Odom
 from auv_common.core.lockstep import REJECTED
 from auv_common.ros.graph_node import GraphNode
 from auv_common.ros.main import main_for
-from auv_common.ros.qos import LOCKSTEP_PUB_QOS, LOCKSTEP_QOS, TF_QOS
+from auv_common.ros.qos import LOCKSTEP_PUB_QOS, TF_QOS
 from geometry_msgs.msg import PoseArray
 from nav_msgs.msg import Odometry
 from target_sim import params as P
@@ -60,9 +60,8 @@ class TargetNode(GraphNode):
         self.subs = []
         for i in range(n):
             pub = self.create_publisher(PoseArray, T.topic('contacts', i), LOCKSTEP_PUB_QOS)
-            sub = self.create_subscription(Odometry, T.topic('odom', i),
-                                           lambda m, i=i: self.on_odom(i, m), LOCKSTEP_QOS,
-                                           raw=True)
+            sub = self.subscribe_input(Odometry, T.topic('odom', i),
+                                       lambda m, i=i: self.on_odom(i, m))
             self.pub_contacts.append(pub)
             self.subs.append(sub)
             self.expect(pub, consumers=T.consumers('contacts', i))

@@ -251,6 +251,11 @@ MODES = ('lockstep', 'realtime')
 
 INDEX_SPEC = ParamSpec('index', None, 'vehicle index N (the node runs in namespace /auvN)',
                        type='integer', min=0, max=999)
+TRUST_SPEC = ParamSpec('trusted_publishers', [], 'inputs: further node names (fqn) whose '
+                       'messages are accepted besides the producer the topic table names '
+                       '(a player replaying a bag, a test fuzzer); a message from any other '
+                       'publisher is rejected (lockstep: the node stops, exit 3)',
+                       type='string_array')
 TIME_SPECS = [
     ParamSpec('dt', 0.1, 'fixed step t_k = k dt (scenario time.dt)', 's', min=1e-6,
               max=10.0),
@@ -259,6 +264,7 @@ TIME_SPECS = [
     ParamSpec('wait_for_consumers', True, 'start-up: wait until the graph nodes that read '
               "this node's lockstep outputs are matched, by name; false: any matched reader "
               'will do (a node run on its own, fed by the player)'),
+    TRUST_SPEC,
 ]
 
 

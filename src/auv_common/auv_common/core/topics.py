@@ -16,10 +16,14 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 __all__ = ['Topic', 'TOPICS', 'PER_VEHICLE_NODES', 'expected_nodes', 'topic', 'consumers',
-           'lockstep_topics', 'per_step_topics', 'markdown_table']
+           'lockstep_topics', 'per_step_topics', 'markdown_table', 'producers',
+           'SINGLETON_PRODUCERS']
 
 PER_VEHICLE_NODES = ('dynamics_sim', 'lq_controller', 'formation_planner')
 SHARED_NODES = ('/target_sim',)
+# producers that are never restarted during a run: a second publisher with their name on
+# their topics is another graph on the same ROS domain (auv_common.core.trust)
+SINGLETON_PRODUCERS = ('/sim_clock',)
 
 
 @dataclass(frozen=True)
@@ -108,6 +112,28 @@ def consumers(key: str, i: int, n_vehicles: int = 0, lockstep: bool = True) -> l
         else:
             out.append(c.format(i=i))
     return out
+
+
+def producers(name: str) -> tuple[str, ...]:
+    """Return the graph node(s) that publish the topic ``name`` (empty: none or many).
+
+    ``/auv3/cmd`` -> ``('/auv3/lq_controller',)``, ``/clock`` -> ``('/sim_clock',)``;
+    topics every node writes (``/diagnostics``, ``/sim/ready``) and names not in the table
+    give ``()``.
+    """
+    for t in TOPICS:
+        if t.producer.startswith('every') or ',' in t.producer:
+            continue
+        if '{i}' not in t.name:
+            if t.name == name:
+                return (t.producer,)
+            continue
+        head, tail = t.name.split('{i}', 1)
+        if name.startswith(head) and name.endswith(tail):
+            idx = name[len(head):len(name) - len(tail)]
+            if idx.isdigit() and str(int(idx)) == idx:
+                return (t.producer.format(i=int(idx)),)
+    return ()
 
 
 def _names(n_vehicles: int, keep) -> list[str]:

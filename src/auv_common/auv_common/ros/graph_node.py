@@ -19,6 +19,15 @@
   ``INPUT_WARN_S`` wall seconds, naming the missing topics and stamp.
 * Inputs: :meth:`GraphNode.screen` runs :func:`~auv_common.core.lockstep.screen_message`
   and counts what it drops or rejects (``rejected_<reason>:<topic>`` on /diagnostics).
+* Who publishes the inputs: :meth:`GraphNode.subscribe_input` makes a raw subscription
+  (:class:`~auv_common.ros.gid.GidSubscription`) whose every message is checked, by its
+  publisher's GID, against the node the topic table names as the topic's producer
+  (:func:`auv_common.core.topics.producers`, decided once per GID by
+  :class:`~auv_common.core.trust.PublisherCheck`; the parameter ``trusted_publishers``
+  adds names).  A message of any other publisher never reaches the node: it is counted
+  (``rejected_foreign:<topic>``, ``rejected_duplicate:<topic>``); in lockstep the node
+  then stops (:meth:`GraphNode.halt`): one line ``FATAL <fqn>: <topic>: foreign publisher:
+  node <name> (gid ...)`` on stderr, /diagnostics once more, exit :data:`EXIT_UNTRUSTED`.
 * ``/diagnostics`` every :data:`DIAG_EVERY` steps (:meth:`GraphNode.step_done`).
 """
 
@@ -33,6 +42,7 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.publisher import Publisher
 from rclpy.qos import DurabilityPolicy
+from rclpy.serialization import deserialize_message
 from rclpy.task import Future
 from rosgraph_msgs.msg import Clock as ClockMsg
 from std_msgs.msg import String
@@ -42,7 +52,9 @@ from auv_common.core.codecs import dt_to_ns, raw_step
 from auv_common.core.lockstep import (FUTURE_STEPS, REJECTED, RejectInput,  # noqa: F401
                                       StepInbox, alive_at, parse_alive, screen_message)
 from auv_common.core.params_spec import ParamSpec
-from auv_common.ros.params import ParamError, declare_specs, source_of
+from auv_common.core.trust import FOREIGN, PENDING, PublisherCheck, TRUSTED
+from auv_common.ros.gid import endpoint_gid, GidSubscription
+from auv_common.ros.params import declare_specs, fatal_line, ParamError, source_of
 from auv_common.ros.qos import (DIAG_QOS, LATCHED_QOS, LOCKSTEP_PUB_QOS,  # noqa: F401
                                 LOCKSTEP_QOS, READY_READER_QOS)
 
@@ -53,6 +65,9 @@ LATE_REPUBLISH_S = 0.5          # wall s without output before a late subscriber
 DIAG_EVERY = 50                 # steps between /diagnostics messages
 INPUT_WARN_S = 10.0             # wall s a step may wait for its inputs before a warning
 READY_POLL_S = 0.02             # wall s between endpoint-match checks at start-up
+PENDING_POLL_S = 0.05           # wall s between graph look-ups of a publisher not named yet
+EXIT_UNTRUSTED = 3              # exit code of a lockstep node that saw a foreign publisher
+_UNKNOWN_NAMES = ('', '_NODE_NAME_UNKNOWN_')
 
 
 def steady_clock() -> Clock:
@@ -124,6 +139,11 @@ class GraphNode(Node):
         self._alive_sub = None
         self._republish: list = []      # [publisher, last bytes, subscription count]
         self._republish_timer = None
+        self._checked: list = []        # [(GidSubscription, PublisherCheck)]
+        self._pending: dict = {}        # (topic, gid) -> (check, callback, [bytes])
+        self._pending_timer = None
+        self._warned_gids: set = set()
+        self.halted = False             # a foreign publisher stopped the node (lockstep)
 
     def _check_index_namespace(self, source: str) -> None:
         """A per-vehicle node in ``/auvN`` must have ``index`` N."""
@@ -190,8 +210,7 @@ class GraphNode(Node):
     def announce_when_ready(self) -> None:
         """Start polling the endpoint matches; publish on /sim/ready when complete."""
         if self.realtime and self.wants_ticks:
-            self._tick_sub = self.create_subscription(ClockMsg, '/clock', self._on_tick_msg,
-                                                      LOCKSTEP_QOS, raw=True)
+            self._tick_sub = self.subscribe_input(ClockMsg, '/clock', self._on_tick_msg)
         self._ready_timer = self.create_timer(READY_POLL_S, self._check_ready,
                                               clock=self._steady)
         self._watchdog = self.create_timer(1.0, self._watch, clock=self._steady)
@@ -294,12 +313,12 @@ class GraphNode(Node):
     # ---- live set (lockstep, published by the sim clock) ----------------------------------
     def follow_alive(self) -> None:
         """Subscribe to the clock's live set (:data:`ALIVE_TOPIC`)."""
-        self._alive_sub = self.create_subscription(String, ALIVE_TOPIC, self._on_alive_msg,
-                                                   LATCHED_QOS)
+        self._alive_sub = self.subscribe_input(String, ALIVE_TOPIC, self._on_alive_msg,
+                                               LATCHED_QOS)
 
-    def _on_alive_msg(self, msg: String) -> None:
+    def _on_alive_msg(self, data: bytes) -> None:
         try:
-            self.alive_hist = parse_alive(msg.data)
+            self.alive_hist = parse_alive(deserialize_message(data, String).data)
         except Exception:               # noqa: BLE001
             self.reject('malformed', ALIVE_TOPIC)
             return
@@ -311,6 +330,121 @@ class GraphNode(Node):
     def alive_at(self, j: int, k: int) -> bool:
         """Is vehicle j part of the run at step k (its step-k outputs count)?"""
         return alive_at(self.alive_hist, j, k)
+
+    # ---- who publishes the inputs ------------------------------------------------------------
+    def subscribe_input(self, msg_type, topic: str, callback: Callable[[bytes], None],
+                        qos=LOCKSTEP_QOS) -> GidSubscription:
+        """Subscribe ``callback`` to the messages of ``topic``'s producer only (raw CDR).
+
+        A message reaches ``callback`` only when its publisher is the topic's producer (or a
+        ``trusted_publishers`` name).  See the module docstring; ``topic`` may be relative
+        (resolved in the namespace) and must be in the topic table with one producer.
+        """
+        name = self.resolve_topic_name(topic)
+        producers = T.producers(name)
+        if not producers:
+            raise ValueError(f'{self.fqn}: subscribe_input({name!r}): the topic table names '
+                             f'no producer for it (auv_common.core.topics)')
+        check = PublisherCheck(name, producers, self.flat.get('trusted_publishers') or (),
+                               restartable=not set(producers) & set(T.SINGLETON_PRODUCERS))
+        fast = check.fast
+        slow = self._from_new_publisher
+
+        def on_message(data: bytes, gid: bytes) -> None:
+            if gid in fast:             # the per-message cost: one dict look-up
+                callback(data)
+            else:
+                slow(check, callback, data, gid)
+
+        sub = GidSubscription(self, msg_type, name, on_message, qos)
+        self._checked.append((sub, check))
+        return sub
+
+    def publisher_node(self, topic: str, gid: bytes) -> str | None:
+        """Name the node (fqn) of publisher ``gid`` on ``topic`` (None: not known)."""
+        for e in self.get_publishers_info_by_topic(topic):
+            if endpoint_gid(e) == gid:
+                if e.node_name in _UNKNOWN_NAMES:
+                    return None
+                return _fqn(e.node_namespace, e.node_name)
+        return None
+
+    def _from_new_publisher(self, check: PublisherCheck, callback, data: bytes,
+                            gid: bytes) -> None:
+        if self.halted:
+            return
+        key = (check.topic, gid)
+        held = self._pending.get(key)
+        if held is not None:            # not named yet: keep the order of its messages
+            held[2].append(data)
+            return
+        verdict = check.decide(gid, self.publisher_node(check.topic, gid), time.monotonic())
+        self._apply_verdict(check, callback, gid, verdict, [data])
+
+    def _apply_verdict(self, check: PublisherCheck, callback, gid: bytes, verdict,
+                       datas: list) -> None:
+        if verdict.kind == TRUSTED:
+            for data in datas:
+                if self.halted:
+                    return
+                callback(data)
+            return
+        if verdict.kind == PENDING:
+            self._pending[(check.topic, gid)] = (check, callback, datas)
+            if self._pending_timer is None:
+                self._pending_timer = self.create_timer(PENDING_POLL_S, self._poll_pending,
+                                                        clock=self._steady)
+            elif self._pending_timer.is_canceled():
+                self._pending_timer.reset()
+            return
+        key = f'rejected_{verdict.kind}:{check.topic}'
+        self.rejects[key] = self.rejects.get(key, 0) + len(datas)
+        if not self.realtime:
+            hint = (f'; a tool on purpose: -p trusted_publishers:="[\'{verdict.name or "NODE"}'
+                    f'\']"' if verdict.kind == FOREIGN else '')
+            self.halt(f"{verdict.text} -- lockstep: only the graph may publish this node's "
+                      f'inputs; stopping (exit {EXIT_UNTRUSTED}{hint})')
+        elif gid not in self._warned_gids:
+            self._warned_gids.add(gid)
+            self.get_logger().warning(f'rejected: {verdict.text} (realtime: its messages are '
+                                      f'dropped and counted on /diagnostics as {key})')
+
+    def _poll_pending(self) -> None:
+        now = time.monotonic()
+        for key, (check, callback, datas) in list(self._pending.items()):
+            if self.halted:
+                break
+            verdict = check.decide(key[1], self.publisher_node(check.topic, key[1]), now)
+            if verdict.kind != PENDING:
+                del self._pending[key]
+                self._apply_verdict(check, callback, key[1], verdict, datas)
+        if (not self._pending or self.halted) and self._pending_timer is not None:
+            self._pending.clear()
+            self._pending_timer.cancel()    # not destroyed: this is its own callback
+
+    def halt(self, text: str, code: int = EXIT_UNTRUSTED) -> None:
+        """Stop the node for good: take no more input, say why in one line, exit ``code``."""
+        if self.halted:
+            return
+        self.halted = True
+        for _sub, check in self._checked:
+            check.halt()
+        fatal_line(self.fqn, text)
+        self.on_halt(text)
+        try:
+            self.publish_diagnostics(max(self.n_steps_done - 1, 0))
+        except Exception:               # noqa: BLE001 - shutting down
+            pass
+        self.finish(code)
+
+    def on_halt(self, text: str) -> None:
+        """Hook: the node stops (:meth:`halt`)."""
+
+    def destroy_node(self) -> None:
+        for sub, _check in self._checked:
+            sub.destroy()
+        self._checked = []
+        super().destroy_node()
 
     # ---- late subscribers (a restarted node) -----------------------------------------------
     def republish_to_late(self, pub: Publisher) -> list:

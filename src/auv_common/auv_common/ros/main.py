@@ -74,9 +74,11 @@ def spin_nodes(nodes: Sequence, until: Iterable | None = None) -> int:
     code = 0
     try:
         while rclpy.ok() and not _STOP:
-            done = [n for n in watch if n.done.done()]
+            # a node of ``until`` that finished, or any node that failed (a halted one)
+            done = [n for n in watch if n.done.done()] + [
+                n for n in nodes if n.done.done() and n.exit_code != 0]
             if done:
-                code = done[0].exit_code
+                code = done[-1].exit_code if done[-1].exit_code else done[0].exit_code
                 break
             ex.spin_once(timeout_sec=0.25)
     except ExternalShutdownException:
