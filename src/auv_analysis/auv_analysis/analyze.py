@@ -78,28 +78,39 @@ def _write(res: Analysis, out, figures: bool) -> None:
     src = res.source
     out_dir = Path(out) if out is not None else (
         src / 'analysis' if src.is_dir() else src.parent / 'analysis')
-    out_dir.mkdir(parents=True, exist_ok=True)
-    res.out_dir = out_dir
-    res.metrics_path = out_dir / 'metrics.json'
-    res.metrics_path.write_text(json.dumps(res.metrics, indent=2, default=json_default))
-    if figures:
-        from auv_analysis.plots import write_figures
-        title = res.scenario or (src.name if src.is_dir() else src.stem)
-        res.figures = write_figures(res.histories, res.metrics, out_dir, title=title)
+    try:
+        out_dir.mkdir(parents=True, exist_ok=True)
+        res.out_dir = out_dir
+        res.metrics_path = out_dir / 'metrics.json'
+        res.metrics_path.write_text(json.dumps(res.metrics, indent=2, default=json_default))
+        if figures:
+            from auv_analysis.plots import write_figures
+            title = res.scenario or (src.name if src.is_dir() else src.stem)
+            res.figures = write_figures(res.histories, res.metrics, out_dir, title=title)
+    except OSError as exc:              # read-only folder, full disk: one line
+        where = exc.filename or out_dir
+        raise AnalyzeError(f'{src}: cannot write the analysis to {out_dir}: {where}: '
+                           f'{exc.strerror or exc}; expected a writable folder with free '
+                           f'space (--out DIR)') from None
 
 
 def analyze(path, out=None, scenario: str | None = None, write: bool = True,
-            figures: bool = True) -> Analysis:
+            figures: bool = True, recover: bool = False) -> Analysis:
     """Load a run, compute its metrics, write ``metrics.json`` and the figures.
 
     ``path``: runner output folder, rosbag2 folder or ``.mcap`` file; ``out``: output folder
     (default ``PATH/analysis``; ``analysis/`` beside a ``.mcap`` file); ``scenario``: the run
     description of a bag that stores none; ``write`` False computes only; ``figures`` writes
-    the figures (with ``write``).  Raises AnalyzeError / ValueError with one-line messages.
+    the figures (with ``write``); ``recover``: read a bag whose recorder was killed (no
+    summary, no footer) linearly, every complete chunk (what was lost: in the notes).
+    Raises AnalyzeError / ValueError with one-line messages.
     """
     src = Path(path)
     kind = classify(src)
-    loaded = load_run_folder(src) if kind == 'runner' else load_bag(src, scenario=scenario)
+    if kind == 'runner':
+        loaded = load_run_folder(src)
+    else:
+        loaded = load_bag(src, scenario=scenario, recover=recover)
     res = Analysis(source=src, kind=kind, histories=loaded.histories,
                    metrics=_metrics(src, loaded), scenario=loaded.scenario, out_dir=None,
                    metrics_path=None, notes=list(loaded.notes))
@@ -123,6 +134,10 @@ def build_parser(prog: str = 'analyze') -> argparse.ArgumentParser:
     ap.add_argument('--require-complete', action='store_true',
                     help='exit 1 (after writing everything) when the analysis had to drop '
                          'steps at the end: the recording lacks the end of the run')
+    ap.add_argument('--recover', action='store_true',
+                    help='read a bag whose recorder was killed (no summary/footer, no '
+                         'metadata.yaml): every complete chunk, linearly; what was lost is '
+                         'printed as a note')
     ap.add_argument('--scenario', default=None,
                     help='run.json, scenario name or YAML for a bag that stores no run '
                          'description (default: L = 15 m, W = 10 m, line abreast)')
@@ -155,7 +170,8 @@ def main(argv=None) -> int:
     args = build_parser().parse_args(argv)
     try:
         res = analyze(args.path, out=args.out, scenario=args.scenario,
-                      write=not args.summary, figures=not args.no_figures)
+                      write=not args.summary, figures=not args.no_figures,
+                      recover=args.recover)
     except KeyboardInterrupt:
         return 130
     except Exception as exc:            # one line, no traceback, whatever went wrong

@@ -148,12 +148,14 @@ def _bag_run_info(reader, path: Path, n_vehicles: int, scenario: Optional[str]):
     return info or run_info.defaults('no run.json or scenario stored in the bag, no --scenario')
 
 
-def load_bag(path: Path, scenario: Optional[str] = None) -> Loaded:
+def load_bag(path: Path, scenario: Optional[str] = None, recover: bool = False) -> Loaded:
     """A recorded bag (rosbag2 folder or ``.mcap`` file); ``scenario`` for a bag without
-    a stored run description (a run.json, a scenario file or name)."""
+    a stored run description (a run.json, a scenario file or name); ``recover``: a bag whose
+    recorder was killed, read linearly (``BagReader(recover=True)``; its warnings become
+    notes)."""
     from auv_bag.reader import BagReader
     path = Path(path)
-    reader = BagReader(path)
+    reader = BagReader(path, recover=recover)
     topics = reader.topics()
     vehicles = sorted({int(m.group(1)) for t in topics if (m := _ODOM.match(t))})
     if not vehicles:
@@ -164,4 +166,6 @@ def load_bag(path: Path, scenario: Optional[str] = None) -> Loaded:
     h, notes = histories_from_messages(_in_log_time_order(reader, topics), source=str(path),
                                        **info.histories_kwargs())
     return Loaded(histories=h, kind='bag', scenario=info.scenario, config=info.source,
-                  plant=info.plant, notes=list(info.notes) + notes, topics=sorted(topics))
+                  plant=info.plant,
+                  notes=[f'recovered: {w}' for w in reader.warnings] + list(info.notes) + notes,
+                  topics=sorted(topics))

@@ -289,3 +289,49 @@ def test_truncated_bag(bag_dir, tmp_path):
         (line,) = p.stderr.strip().splitlines()
         assert line.startswith(f'analyze: {cut / mcap_file.name}')
         assert 'Traceback' not in p.stderr
+
+
+# ---- a killed recorder, an unwritable output folder -------------------------------------------
+
+def _killed_copy(bag_dir, dest):
+    """``dest``: the bag as a killed recorder leaves it (no metadata.yaml, no summary/footer)."""
+    import shutil
+    shutil.copytree(bag_dir, dest)
+    (dest / 'metadata.yaml').unlink()
+    (mcap,) = dest.glob('*.mcap')
+    data = mcap.read_bytes()
+    mcap.write_bytes(data[:int(len(data) * 0.6)])     # cut inside the data: no summary
+    return dest
+
+
+def test_recover_reads_a_bag_without_summary(run, bag_dir, tmp_path, capsys):
+    sc, r = run
+    bag = _killed_copy(bag_dir, tmp_path / 'killed_bag')
+    assert analyze.main([str(bag), '--out', str(tmp_path / 'a'), '--no-figures']) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and 'no metadata.yaml' in err[0] and '--recover' in err[0], err
+    out = tmp_path / 'b'
+    assert analyze.main([str(bag), '--out', str(out), '--no-figures', '--recover']) == 0
+    cap = capsys.readouterr()
+    assert 'analyze: note: recovered: ' in cap.err, cap.err
+    got = json.loads((out / 'metrics.json').read_text())
+    assert any(n.startswith('recovered: ') for n in got['analysis_notes'])
+    assert any(n.startswith('dropped') for n in got['analysis_notes'])   # the lost end
+    assert 0 < got['duration_s'] < DURATION - 1.0, got['duration_s']
+
+
+def test_unwritable_output_is_one_line(bag_dir, tmp_path, capsys):
+    blocker = tmp_path / 'a_file'
+    blocker.write_text('not a folder')
+    targets = [blocker / 'analysis']                 # ENOTDIR, for root too
+    if os.geteuid() != 0:                            # root ignores the mode bits
+        ro = tmp_path / 'read_only'
+        ro.mkdir()
+        ro.chmod(0o500)
+        targets.append(ro / 'analysis')
+    for out in targets:
+        assert analyze.main([str(bag_dir), '--out', str(out), '--no-figures']) == 2
+        err = capsys.readouterr().err.strip().splitlines()
+        assert len(err) == 1, err
+        assert err[0].startswith(f'analyze: {bag_dir}: cannot write the analysis to {out}: ')
+        assert 'expected a writable folder' in err[0] and 'Traceback' not in err[0]
