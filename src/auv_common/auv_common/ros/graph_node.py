@@ -441,7 +441,8 @@ class GraphNode(Node):
         """Hook: the node stops (:meth:`halt`)."""
 
     def destroy_node(self) -> None:
-        for sub, _check in self._checked:
+        """Destroy the checked subscriptions, then the node (also after a failed start)."""
+        for sub, _check in getattr(self, '_checked', ()):  # none: a bad parameter stopped it
             sub.destroy()
         self._checked = []
         super().destroy_node()
