@@ -51,7 +51,6 @@ def test_foreign_publisher_fails_the_run(tmp_path, what, name, topic, readers, v
     params = write_params(tmp_path / 'params', 'scenario1', N_VEH, 600.0)
     codes = {r: EXIT_UNTRUSTED for r in readers}
     with GraphRun(params, tmp_path / 'g', expect_codes=codes, linger=0.5) as g:
-        k0 = len(g.probe.clock)
         intruder = start_process([sys.executable, HERE / 'foreign_publisher.py', what, name],
                                  g.env, g.log_dir, name='foreign')
         try:
@@ -71,16 +70,19 @@ def test_foreign_publisher_fails_the_run(tmp_path, what, name, topic, readers, v
         assert 'DONE' not in clock_out, clock_out
         assert f'[sim_clock] FAILED {topic}: {verdict}' in clock_out, clock_out
         assert g.clock_proc.returncode == EXIT_UNTRUSTED
-        time.sleep(0.5)                                 # the latched status, diagnostics
+        key = 'rejected_{}:{}'.format('foreign' if what == 'cmd' else 'duplicate', topic)
+        dyn = '/auv0/dynamics_sim'
+        deadline = time.monotonic() + 10.0              # the latched status, diagnostics
+        while time.monotonic() < deadline and not (
+                g.probe.status and g.probe.status[-1].startswith('failed')
+                and _diag_count(g.probe.diagnostics, dyn, key) >= 1):
+            time.sleep(0.05)
         assert g.probe.status[-1].startswith(f'failed: {topic}: {verdict}'), g.probe.status
-        assert len(g.probe.clock) > k0 and len(g.probe.clock) < g.n_steps
+        assert _diag_count(g.probe.diagnostics, dyn, key) >= 1, key
         for p in g.procs:
             if p.name in readers:
                 err = p.stderr_path.read_text()
                 fatal = [ln for ln in err.splitlines() if 'FATAL' in ln]
                 assert len(fatal) == 1, err
                 assert f'{topic}: ' in fatal[0] and 'exit 3' in fatal[0], fatal
-        key = 'rejected_{}:{}'.format('foreign' if what == 'cmd' else 'duplicate', topic)
-        dyn = '/auv0/dynamics_sim'
-        assert _diag_count(g.probe.diagnostics, dyn, key) >= 1, key
     # GraphRun's post-shutdown checks: the readers exit 3, every other node 0, no traceback

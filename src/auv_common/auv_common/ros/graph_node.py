@@ -67,6 +67,7 @@ INPUT_WARN_S = 10.0             # wall s a step may wait for its inputs before a
 READY_POLL_S = 0.02             # wall s between endpoint-match checks at start-up
 PENDING_POLL_S = 0.05           # wall s between graph look-ups of a publisher not named yet
 EXIT_UNTRUSTED = 3              # exit code of a lockstep node that saw a foreign publisher
+HALT_LINGER_S = 0.5             # wall s a halted node stays up so its last messages get out
 _UNKNOWN_NAMES = ('', '_NODE_NAME_UNKNOWN_')
 
 
@@ -435,7 +436,8 @@ class GraphNode(Node):
             self.publish_diagnostics(max(self.n_steps_done - 1, 0))
         except Exception:               # noqa: BLE001 - shutting down
             pass
-        self.finish(code)
+        # exit a little later: the last /diagnostics (and the clock's status) get delivered
+        self.create_timer(HALT_LINGER_S, lambda: self.finish(code), clock=self._steady)
 
     def on_halt(self, text: str) -> None:
         """Hook: the node stops (:meth:`halt`)."""
