@@ -3,8 +3,8 @@ REMUS 100 horizontal-plane (surge, sway, yaw) model after Fossen, with ocean cur
 
 Profile ``'fossen'`` of :mod:`auv_dynamics_sim.model` (``load_params(profile='fossen')``,
 ``derivatives`` and ``rk4_step`` dispatch here).  Pure module: ``math``, ``numpy`` and
-``yaml`` (through ``auv_common.core.util.load_yaml_strict``); no ROS, no scipy.  Written by the team
-from the equations of
+``yaml`` (through ``auv_common.core.util.load_yaml_strict``); no ROS, no scipy.  Written by
+the team from the equations of
 
 * PVS  -- T. I. Fossen, *PythonVehicleSimulator*, ``src/python_vehicle_simulator/
   vehicles/remus100.py`` class ``remus100`` (``__init__`` and ``dynamics``) and
