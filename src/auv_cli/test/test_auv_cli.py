@@ -51,8 +51,8 @@ def test_env_sh_puts_auv_on_path_and_no_package_executable():
 def test_subcommands_run_the_packages_programs(tmp_path):
     p = _auv('make-params', 'scenario1', '--vehicles', '2', '--out', tmp_path / 'run')
     assert p.returncode == 0, p.stderr
-    assert sorted(x.name for x in (tmp_path / 'run').iterdir()) == ['nodes.txt', 'params.yaml',
-                                                                    'run.json']
+    assert sorted(x.name for x in (tmp_path / 'run').iterdir()) == [
+        'nodes.txt', 'params.yaml', 'resolved_scenario.yaml', 'run.json']
     p = _auv('analyze', tmp_path / 'nope')
     assert p.returncode == 2 and p.stderr.startswith(f'analyze: {tmp_path / "nope"}')
     p = _auv('bag', 'info', tmp_path / 'nope')
