@@ -1,4 +1,5 @@
-"""Bags in the rosbag2 layout with MCAP storage (Jazzy), and the nodes that record and play them.
+"""
+Bags in the rosbag2 layout with MCAP storage (Jazzy), and the nodes that record and play them.
 
 Modules, by concern (see docs/BAGS.md):
 

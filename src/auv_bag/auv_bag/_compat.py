@@ -1,4 +1,5 @@
-"""Everything auv_bag takes from the graph runtime, in one place.
+"""
+Everything auv_bag takes from the graph runtime, in one place.
 
 The common package: ``auv_common.core.params_spec``, ``auv_common.core.codecs`` and the
 ROS helpers of ``auv_common.ros.params``.
@@ -10,14 +11,15 @@ Importing this module pulls in no ROS: the ROS helpers (:func:`declare_specs`,
 from __future__ import annotations
 
 from auv_common.core.codecs import raw_stamp_ns
-from auv_common.core.params_spec import ParamSpec, check_value, validate_flat
+from auv_common.core.params_spec import check_value, ParamSpec, validate_flat
 
 __all__ = ['ParamSpec', 'check_value', 'validate_flat', 'declare_specs', 'fatal_line',
            'raw_stamp_ns', 'params_file_from_argv']
 
 
 def declare_specs(node, specs, source: str) -> dict:
-    """Validate the node's overrides against ``specs``, declare them, return the flat dict.
+    """
+    Validate the node's overrides against ``specs``, declare them, return the flat dict.
 
     ParameterDescriptor with description, unit, range and read_only; ValueError (one line)
     for a wrong type, range, choice or an unknown name.
@@ -27,12 +29,12 @@ def declare_specs(node, specs, source: str) -> dict:
 
 
 def fatal_line(fqn: str, message: str) -> None:
-    """The graph nodes' one-line start-up error on stderr: ``FATAL <fqn>: <message>``."""
+    """Return the graph nodes' one-line start-up error on stderr: ``FATAL <fqn>: <message>``."""
     from auv_common.ros.params import fatal_line as fatal
     fatal(fqn, message)
 
 
 def params_file_from_argv(argv=None):
-    """The ``--params-file`` arguments of the command line, comma separated, or None."""
+    """Return the ``--params-file`` arguments of the command line, comma separated, or None."""
     from auv_common.ros.params import params_file_from_argv as files
     return files(argv)

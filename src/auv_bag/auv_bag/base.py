@@ -1,4 +1,5 @@
-"""What every bag module shares: the error type, the records the reader yields, constants.
+"""
+What every bag module shares: the error type, the records the reader yields, constants.
 
 Pure module (no ROS, no mcap import).
 """
@@ -31,7 +32,7 @@ class TopicInfo(NamedTuple):
     """One topic of a bag."""
 
     name: str
-    type: str                   # ``pkg/msg/Type``
+    type: str                   # noqa: A003 - ``pkg/msg/Type`` (the rosbag2 field name)
     count: int                  # messages in the bag
     qos: List[Dict[str, Any]]   # offered QoS profiles, rosbag2 v9 mappings
     type_hash: str              # RIHS01_... or ''

@@ -1,4 +1,5 @@
-"""``info``: what a bag holds, laid out like ``ros2 bag info`` (``auv bag info BAG``).
+"""
+``info``: what a bag holds, laid out like ``ros2 bag info`` (``auv bag info BAG``).
 
 Usage::
 
@@ -48,7 +49,7 @@ def format_time(ns: int) -> str:
 
 
 def bag_summary(reader: BagReader) -> Dict[str, Any]:
-    """The facts :func:`format_summary` prints, as plain data."""
+    """Return the facts :func:`format_summary` prints, as plain data."""
     info = reader.bag_metadata()
     files = reader.mcap_files
     compression = sorted({c or 'none' for f in files for c in f.compression}) or ['none']
@@ -83,7 +84,7 @@ def _rows(label: str, lines: List[str]) -> List[str]:
 
 
 def format_summary(s: Dict[str, Any]) -> str:
-    """The text of :func:`bag_summary`, ``ros2 bag info``'s layout, then our additions."""
+    """Return the text of :func:`bag_summary`, ``ros2 bag info``'s layout, then our additions."""
     duration = s['duration_ns'] / 1e9
     out = _rows('Files', s['files'])
     out += _rows('Bag size', [format_size(s['size'])])
@@ -109,7 +110,7 @@ def format_summary(s: Dict[str, Any]) -> str:
 
 
 def main(argv=None) -> int:
-    """The ``info`` executable: exit 0, or 2 with one line on stderr."""
+    """Return the ``info`` executable: exit 0, or 2 with one line on stderr."""
     ap = argparse.ArgumentParser(prog='info', description='Summary of a bag, like ros2 bag info.')
     ap.add_argument('bag', help='bag folder, its metadata.yaml or an .mcap file')
     ap.add_argument('--recover', action='store_true',

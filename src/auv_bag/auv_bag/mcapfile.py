@@ -1,4 +1,5 @@
-"""One MCAP file of a bag: checked, summarised, and read (indexed, or linearly to recover).
+"""
+One MCAP file of a bag: checked, summarised, and read (indexed, or linearly to recover).
 
 A file whose writer was killed has no summary and no footer; :class:`McapFile` refuses it
 unless asked to ``recover``, then reads it linearly (``mcap.stream_reader``) up to the last
@@ -13,7 +14,7 @@ import io
 from pathlib import Path
 from typing import Any, Dict, List, Optional
 
-from auv_bag.base import MCAP_MAGIC, Attachment, BagError
+from auv_bag.base import Attachment, BagError, MCAP_MAGIC
 
 __all__ = ['check_mcap', 'McapFile']
 
@@ -59,7 +60,8 @@ def _attachment(record) -> Attachment:
 
 
 class McapFile:
-    """What we know about one MCAP file of a bag (channels, schemas, counts, times, extras).
+    """
+    What we know about one MCAP file of a bag (channels, schemas, counts, times, extras).
 
     Attributes: ``path``, ``size``, ``problem`` (None or what is wrong), ``linear`` (read
     without the index), ``channels`` / ``schemas`` (id -> mcap record), ``counts`` (channel id
@@ -137,7 +139,7 @@ class McapFile:
         from mcap import records
         from mcap.stream_reader import StreamReader
         kinds = {k: getattr(records, k) for k in ('Message', 'Channel', 'Schema', 'Metadata',
-                                                   'Attachment', 'Header')}
+                                                  'Attachment', 'Header')}
         self.counts, self.start, self.end = {}, None, None
         with open(self.path, 'rb') as f:
             try:
@@ -181,8 +183,11 @@ class McapFile:
 
     def iter_raw(self, topics: Optional[set], start_ns: Optional[int], end_ns: Optional[int],
                  log_time_order: bool = True):
-        """(log_time, publish_time, channel, data) in log-time order, or in file order (always
-        when linear; faster: no merge of the chunks' messages)."""
+        """
+        Yield (log_time, publish_time, channel, data) in log-time or in file order.
+
+        File order always when linear; faster: no merge of the chunks' messages.
+        """
         if self.linear:
             return self._iter_linear(topics, start_ns, end_ns)
         return self._iter_indexed(topics, start_ns, end_ns, log_time_order)

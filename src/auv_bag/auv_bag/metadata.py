@@ -1,4 +1,5 @@
-"""``metadata.yaml``: the ``rosbag2_bagfile_information`` mapping, written and read.
+"""
+``metadata.yaml``: the ``rosbag2_bagfile_information`` mapping, written and read.
 
 Keys follow rosbag2 Jazzy's ``rosbag2_storage/yaml.hpp``, version 9: ``offered_qos_profiles``
 is a YAML sequence of QoS mappings (:mod:`auv_bag.qos`), an empty one written as ``[]``.
@@ -17,9 +18,8 @@ import os
 from pathlib import Path
 from typing import Any, Dict, Iterable, List
 
+from auv_bag.base import BagError, load_yaml, METADATA_VERSION
 import yaml
-
-from auv_bag.base import METADATA_VERSION, BagError, load_yaml
 
 __all__ = ['FILE_NAME', 'bag_information', 'write_metadata', 'read_metadata',
            'serialized_metadata']
@@ -44,7 +44,8 @@ def _topic_entry(topic: Dict[str, Any]) -> Dict[str, Any]:
 def bag_information(topics: Iterable[Dict[str, Any]], file_name: str, message_count: int,
                     start_ns: int | None, end_ns: int | None, custom_data: Dict[str, str],
                     ros_distro: str) -> Dict[str, Any]:
-    """The ``rosbag2_bagfile_information`` mapping of a one-file bag.
+    """
+    Return the ``rosbag2_bagfile_information`` mapping of a one-file bag.
 
     ``topics``: mappings with ``name, type, serialization_format, qos, type_hash, count``.
     ``start_ns`` / ``end_ns``: first and last log time (None: no message).
@@ -73,7 +74,7 @@ def bag_information(topics: Iterable[Dict[str, Any]], file_name: str, message_co
 
 
 def serialized_metadata(info: Dict[str, Any]) -> str:
-    """The ``serialized_metadata`` of the MCAP ``rosbag2`` record."""
+    """Return the ``serialized_metadata`` of the MCAP ``rosbag2`` record."""
     return yaml.safe_dump(info, sort_keys=False)
 
 
@@ -99,7 +100,8 @@ def _load(meta: Path) -> Dict[str, Any]:
 
 
 def read_metadata(folder: Path) -> tuple[Dict[str, Any], List[Path]]:
-    """``(information mapping, paths of its files)`` of ``folder/metadata.yaml``.
+    """
+    ``(information mapping, paths of its files)`` of ``folder/metadata.yaml``.
 
     Raises BagError (one line naming the file) for unreadable YAML, another storage than MCAP,
     rosbag2 file/message compression, no files listed or a listed file that does not exist.

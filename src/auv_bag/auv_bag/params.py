@@ -1,4 +1,5 @@
-"""Parameters of the recorder and the player, in the graph nodes' one style (ParamSpec).
+"""
+Parameters of the recorder and the player, in the graph nodes' one style (ParamSpec).
 
 Each node declares its :data:`RECORDER_SPECS` / :data:`PLAYER_SPECS` with ``declare_specs``
 (ParameterDescriptor with description, unit, range, read-only) and turns the flat values
@@ -12,8 +13,8 @@ Pure module (no ROS).
 
 from __future__ import annotations
 
-import re
 from dataclasses import dataclass
+import re
 from typing import Any, Optional, Pattern
 
 from auv_bag._compat import ParamSpec
@@ -159,7 +160,7 @@ def _regex(source: str, name: str, pattern: str) -> Optional[Pattern]:
 
 
 def build_recorder(flat: dict, source: str) -> RecorderConfig:
-    """The recorder's config from its validated flat parameters; ValueError names the key."""
+    """Return the recorder's config from its validated flat parameters (ValueError: the key)."""
     if flat['compression_preset'] != 'default' and flat['compression'] != 'zstd':
         raise ValueError(f'{source}: parameter compression_preset: expected default unless '
                          f'compression is zstd, found {flat["compression_preset"]!r} with '
@@ -177,13 +178,13 @@ def build_recorder(flat: dict, source: str) -> RecorderConfig:
 
 
 def build_player(flat: dict, source: str) -> PlayerConfig:
-    """The player's config from its validated flat parameters; ValueError names the key."""
+    """Return the player's config from its validated flat parameters; ValueError names the key."""
     prefix = flat['remap_prefix']
     if not flat['fast'] and not flat['rate'] > 0.0:
         raise ValueError(f'{source}: parameter rate: expected > 0 (or fast), found '
                          f'{flat["rate"]}')
     if prefix and (not prefix.startswith('/') or prefix.endswith('/') and prefix != '/'):
-        raise ValueError(f"{source}: parameter remap_prefix: expected a prefix like "
+        raise ValueError(f'{source}: parameter remap_prefix: expected a prefix like '
                          f"'/replay', found {prefix!r}")
     if not flat['bag']:
         raise ValueError(f'{source}: parameter bag: expected a bag (play BAG or -p bag:=PATH), '
@@ -200,7 +201,8 @@ def build_player(flat: dict, source: str) -> PlayerConfig:
 
 
 def cli_overrides(ns: Any) -> dict:
-    """``{parameter: value}`` for the player options given on the command line.
+    """
+    ``{parameter: value}`` for the player options given on the command line.
 
     ``ns``: the argparse namespace (positional ``bag``, then :data:`PLAYER_OPTIONS`);
     ``--clock HZ`` sets ``clock`` and ``clock_rate``.

@@ -1,4 +1,5 @@
-"""Player node: replay a bag like ``ros2 bag play``.
+"""
+Player node: replay a bag like ``ros2 bag play``.
 
 ``play BAG [--rate R] [--topics T ...] [--start-offset S] [--loop] [--clock [HZ]] [--fast]
 [--wait-for-subscribers N] [--remap-prefix /replay] [--recover] [--ros-args ...]``
@@ -27,6 +28,13 @@ import signal
 import sys
 import time
 
+from auv_bag import schedule
+from auv_bag._compat import declare_specs, fatal_line
+from auv_bag.base import BagError
+from auv_bag.params import build_player, cli_overrides, PLAYER_OPTIONS, PLAYER_SPECS
+from auv_bag.qos import is_latched, qos_from_dicts
+from auv_bag.reader import BagReader
+from auv_bag.schema import get_message_class
 import rclpy
 from rclpy.duration import Duration
 from rclpy.executors import ExternalShutdownException
@@ -35,14 +43,6 @@ from rclpy.parameter import Parameter
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
 from rclpy.utilities import remove_ros_args
-
-from auv_bag import schedule
-from auv_bag._compat import declare_specs, fatal_line
-from auv_bag.base import BagError
-from auv_bag.params import PLAYER_OPTIONS, PLAYER_SPECS, build_player, cli_overrides
-from auv_bag.qos import is_latched, qos_from_dicts
-from auv_bag.reader import BagReader
-from auv_bag.schema import get_message_class
 
 _SPEC = {s.name: s for s in PLAYER_SPECS}
 
@@ -60,7 +60,7 @@ class ParamError(ValueError):
 
 
 def build_parser(prog: str = 'play') -> argparse.ArgumentParser:
-    """The command line: ``BAG`` and one option per parameter of :data:`PLAYER_OPTIONS`."""
+    """Return the command line: ``BAG`` and one option per parameter of :data:`PLAYER_OPTIONS`."""
     parser = argparse.ArgumentParser(prog=prog, description=__doc__.split('\n')[0])
     parser.add_argument('bag', nargs='?', help=_SPEC['bag'].full_description())
     for flags, (name, kwargs) in PLAYER_OPTIONS.items():
@@ -72,7 +72,7 @@ def build_parser(prog: str = 'play') -> argparse.ArgumentParser:
 
 
 def overrides_from_args(ns: argparse.Namespace) -> list:
-    """rclpy Parameters for the options given on the command line."""
+    """Return the rclpy Parameters for the options given on the command line."""
     return [Parameter(name, value=value) for name, value in cli_overrides(ns).items()]
 
 
@@ -223,7 +223,8 @@ class Player(Node):
         return self.published
 
     def wait_for_acks(self) -> None:
-        """Before the publishers go away, let reliable subscribers acknowledge what they got.
+        """
+        Before the publishers go away, let reliable subscribers acknowledge what they got.
 
         Keep-all topics: up to ``ack_timeout`` s (DDS retransmits until acknowledged, so this is
         what makes a burst lossless; it returns within milliseconds once everything arrived).

@@ -1,4 +1,5 @@
-"""QoS profiles as rosbag2 (metadata version 9) stores them, and back to rclpy profiles.
+"""
+QoS profiles as rosbag2 (metadata version 9) stores them, and back to rclpy profiles.
 
 ``metadata.yaml`` holds ``offered_qos_profiles`` as a YAML *sequence* of mappings with enum
 names (``reliable``, ``transient_local``, ...); the MCAP channel metadata holds the same
@@ -13,9 +14,8 @@ from __future__ import annotations
 
 from typing import Any, Dict, List
 
-import yaml
-
 from auv_bag.base import BagError, load_yaml
+import yaml
 
 __all__ = ['qos_to_dict', 'parse_qos_profiles', 'dump_qos_profiles', 'qos_from_dicts',
            'is_latched', 'subscription_qos']
@@ -46,7 +46,7 @@ def _policy_name(value, table) -> str:
 
 
 def qos_to_dict(profile) -> Dict[str, Any]:
-    """An ``rclpy.qos.QoSProfile`` as rosbag2 (metadata version 9) serializes it."""
+    """Return an ``rclpy.qos.QoSProfile`` as rosbag2 (metadata version 9) serializes it."""
     return {
         'history': _policy_name(int(profile.history), _HISTORY),
         'depth': int(profile.depth),
@@ -78,7 +78,8 @@ def _normalize(item: Dict[str, Any]) -> Dict[str, Any]:
 
 
 def parse_qos_profiles(value) -> List[Dict[str, Any]]:
-    """QoS profiles from ``metadata.yaml`` (a sequence) or from MCAP channel metadata (a string).
+    """
+    Parse QoS profiles from ``metadata.yaml`` (a sequence) or MCAP channel metadata (a string).
 
     Accepts both the version-9 form (enum names) and the older integer form; returns v9 mappings.
     """
@@ -100,17 +101,18 @@ def parse_qos_profiles(value) -> List[Dict[str, Any]]:
 
 
 def dump_qos_profiles(profiles: List[Dict[str, Any]]) -> str:
-    """The YAML string rosbag2 puts in the MCAP channel metadata (``[]`` for no profiles)."""
+    """Return the YAML rosbag2 puts in the MCAP channel metadata (``[]`` for no profiles)."""
     return yaml.safe_dump(list(profiles), default_flow_style=False, sort_keys=False)
 
 
 def is_latched(profiles: List[Dict[str, Any]]) -> bool:
-    """True when any recorded offer was transient local."""
+    """Return True when any recorded offer was transient local."""
     return any(p.get('durability') == 'transient_local' for p in profiles)
 
 
 def qos_from_dicts(profiles: List[Dict[str, Any]], depth: int = 10, keep_all: bool = False):
-    """An ``rclpy.qos.QoSProfile`` to offer when replaying a topic recorded with ``profiles``.
+    """
+    Return an ``rclpy.qos.QoSProfile`` to offer when replaying a topic recorded with ``profiles``.
 
     Reliable unless every recorded offer was best effort; transient local when any offer was
     (a reliable / transient-local publisher matches every subscriber the original one matched).
@@ -127,7 +129,8 @@ def qos_from_dicts(profiles: List[Dict[str, Any]], depth: int = 10, keep_all: bo
 
 
 def subscription_qos(endpoints, depth: int):
-    """rosbag2's ``adapt_request_to_offers`` with a deep (``depth`` 0: keep-all) history.
+    """
+    rosbag2's ``adapt_request_to_offers`` with a deep (``depth`` 0: keep-all) history.
 
     Reliable when every publisher is reliable, transient local when every publisher is.
     """

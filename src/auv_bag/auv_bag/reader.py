@@ -1,4 +1,5 @@
-"""Read a bag written by :class:`auv_bag.writer.BagWriter` or by ``ros2 bag record -s mcap``.
+"""
+Read a bag written by :class:`auv_bag.writer.BagWriter` or by ``ros2 bag record -s mcap``.
 
 Crash behaviour: a bag whose writer was killed has no ``metadata.yaml`` and an MCAP file without
 summary and footer.  :class:`BagReader` refuses it with a one-line :class:`BagError` that says so;
@@ -15,20 +16,19 @@ import heapq
 from pathlib import Path
 from typing import Any, Dict, Iterable, Iterator, List, Optional
 
-import yaml
-
-from auv_bag.base import (ROSBAG2_RECORD, Attachment, BagError, BagMessage, RawMessage, TopicInfo,
-                          load_yaml)
-from auv_bag.mcapfile import McapFile, check_mcap
+from auv_bag.base import (
+    Attachment, BagError, BagMessage, load_yaml, RawMessage, ROSBAG2_RECORD, TopicInfo)
+from auv_bag.mcapfile import check_mcap, McapFile
 from auv_bag.metadata import FILE_NAME, read_metadata
 from auv_bag.qos import parse_qos_profiles
 from auv_bag.schema import get_message_class
+import yaml
 
 __all__ = ['BagReader']
 
 
 def _unfinished_folder(folder: Path, recover: bool, warnings: List[str]) -> List[Path]:
-    """The MCAP files of a folder without metadata.yaml (a killed writer), when recovering."""
+    """Return the MCAP files of a folder with no metadata.yaml (a killed writer), if recovering."""
     mcaps = sorted(folder.glob('*.mcap'))
     if not mcaps:
         raise BagError(f'{folder}: not a bag (no metadata.yaml and no .mcap file)')
@@ -44,7 +44,8 @@ def _unfinished_folder(folder: Path, recover: bool, warnings: List[str]) -> List
 
 
 class BagReader:
-    """A rosbag2 (MCAP storage) bag: its topics, attachments, metadata and messages.
+    """
+    A rosbag2 (MCAP storage) bag: its topics, attachments, metadata and messages.
 
     Parameters
     ----------
@@ -59,6 +60,7 @@ class BagReader:
     ------
     BagError
         one line naming the path: not found, not a bag, truncated/corrupt, unsupported storage.
+
     """
 
     def __init__(self, path, *, recover: bool = False):
@@ -95,7 +97,7 @@ class BagReader:
         return paths
 
     def _info_from_files(self) -> Dict[str, Any]:
-        """The ``rosbag2`` record of the MCAP file (a lone ``.mcap``), if readable."""
+        """Return the ``rosbag2`` record of the MCAP file (a lone ``.mcap``), if readable."""
         for f in self._files:
             text = f.metadata.get(ROSBAG2_RECORD, {}).get('serialized_metadata')
             if text and not self.recovered:
@@ -178,11 +180,11 @@ class BagReader:
 
     @property
     def mcap_files(self) -> List[McapFile]:
-        """The :class:`~auv_bag.mcapfile.McapFile` of each file (size, compression, library)."""
+        """Return the :class:`~auv_bag.mcapfile.McapFile` of each file (size, compression, lib)."""
         return list(self._files)
 
     def bag_metadata(self) -> Dict[str, Any]:
-        """The ``rosbag2_bagfile_information`` mapping (from metadata.yaml or the MCAP)."""
+        """Return the ``rosbag2_bagfile_information`` mapping (from metadata.yaml or the MCAP)."""
         return dict(self._info or {})
 
     def metadata(self) -> Dict[str, Dict[str, str]]:
@@ -195,11 +197,11 @@ class BagReader:
         return out
 
     def attachments(self) -> List[Attachment]:
-        """MCAP attachments (name, media_type, data, log_time_ns, create_time_ns)."""
+        """Return the MCAP attachments: (name, media_type, data, log_time_ns, create_time_ns)."""
         return [a for f in self._files for a in f.attachments]
 
     def attachment(self, name: str) -> Optional[Attachment]:
-        """The first attachment called ``name``, or None."""
+        """Return the first attachment called ``name``, or None."""
         return next((a for a in self.attachments() if a.name == name), None)
 
     def _check_topics(self, topics) -> Optional[set]:
@@ -217,7 +219,8 @@ class BagReader:
     def raw_messages(self, topics: Optional[Iterable[str]] = None,
                      start_ns: Optional[int] = None, end_ns: Optional[int] = None,
                      order: str = 'log_time') -> Iterator[RawMessage]:
-        """Serialized messages, optionally for some topics / log times in [start, end).
+        """
+        Yield the serialized messages, optionally for some topics / log times in [start, end).
 
         ``order``: ``'log_time'`` (ties in file order), or ``'file'``, the order the writer wrote
         them in: faster, and the same order for a bag recorded in log-time order.
@@ -239,7 +242,7 @@ class BagReader:
                              bytes(data))
 
     def message_class(self, msgtype: str):
-        """The installed Python class of ``msgtype``, or None when it is not installed."""
+        """Return the installed Python class of ``msgtype``, or None when it is not installed."""
         if msgtype not in self._classes:
             try:
                 self._classes[msgtype] = get_message_class(msgtype)
@@ -248,7 +251,7 @@ class BagReader:
         return self._classes[msgtype]
 
     def _decoder(self, topic: str, msgtype: str):
-        """``data -> message`` for a topic: rclpy for installed types, else mcap_ros2."""
+        """Return the ``data -> message`` of a topic: rclpy for installed types, else mcap_ros2."""
         cls = self.message_class(msgtype)
         if cls is None:
             return self._dynamic_decoder(topic)
@@ -257,7 +260,8 @@ class BagReader:
 
     def messages(self, topics: Optional[Iterable[str]] = None, start_ns: Optional[int] = None,
                  end_ns: Optional[int] = None) -> Iterator[BagMessage]:
-        """``(topic, msgtype, log_time_ns, message)`` deserialized with rclpy.
+        """
+        ``(topic, msgtype, log_time_ns, message)`` deserialized with rclpy.
 
         Types that are not installed are decoded from the schema stored in the bag
         (``mcap_ros2``), giving plain attribute objects instead of ROS message classes.

@@ -1,4 +1,5 @@
-"""Recorder node: every topic of the graph (or a filtered set) into a rosbag2/MCAP bag.
+"""
+Recorder node: every topic of the graph (or a filtered set) into a rosbag2/MCAP bag.
 
 ``ros2 run auv_bag record --ros-args -p output:=runs/s1/bag -p config_files:="['run.json']"``
 (``auv bag record ...`` in this workspace).  Parameters: :data:`auv_bag.params.RECORDER_SPECS`.
@@ -28,12 +29,19 @@ A bad parameter: ``FATAL /recorder: ...`` on stderr, exit 2; an output that cann
 a config file that cannot be read: ``recorder: error: ...``, exit 2.
 """
 
+from pathlib import Path
 import signal
 import subprocess
 import sys
 import time
-from pathlib import Path
 
+from auv_bag._compat import declare_specs, fatal_line, params_file_from_argv
+from auv_bag.base import BagError
+from auv_bag.params import build_recorder, RECORDER_SPECS
+from auv_bag.qos import qos_to_dict, subscription_qos
+from auv_bag.schema import get_message_class
+from auv_bag.step_ledger import down_steps, parse_done, raw_stamp_ns, raw_string, StepLedger
+from auv_bag.writer import BagWriter
 import rclpy
 from rclpy.clock import Clock, ClockType
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
@@ -41,14 +49,6 @@ from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
 from std_msgs.msg import String
-
-from auv_bag._compat import declare_specs, fatal_line, params_file_from_argv
-from auv_bag.base import BagError
-from auv_bag.params import RECORDER_SPECS, build_recorder
-from auv_bag.qos import qos_to_dict, subscription_qos
-from auv_bag.schema import get_message_class
-from auv_bag.step_ledger import StepLedger, down_steps, parse_done, raw_stamp_ns, raw_string
-from auv_bag.writer import BagWriter
 
 READY_TOPIC = '/sim/ready'          # the lockstep start-up barrier of the graph (base_node)
 STATUS_TOPIC = '/sim/status'        # the clock's state: waiting / running / done: N steps ...
@@ -191,7 +191,7 @@ class Recorder(Node):
             f'{qos.durability.name.lower()}')
 
     def _callbacks(self, channel, msg_class, note, entry):
-        """The subscription callback and the drain of one topic (the recorder's fast path)."""
+        """Return the subscription callback and drain of one topic (the recorder's fast path)."""
         write = self.bag.write_channel
         clock = self.get_clock()
         sim_time = self._sim_time
@@ -219,7 +219,7 @@ class Recorder(Node):
         return on_message, drain
 
     def _note_hook(self, name: str):
-        """What to do with each message of ``name`` for the completeness check (or None)."""
+        """Return what to do with each message of ``name`` for the completeness check (or None)."""
         if self.ledger is None:
             return None
         if name == STATUS_TOPIC:
@@ -259,7 +259,7 @@ class Recorder(Node):
                   f'{len(self.ledger.topics)} lockstep topics', flush=True)
 
     def completeness_line(self) -> str | None:
-        """``recorder: incomplete: ...`` when the check is on and the bag lacks steps."""
+        """Return ``recorder: incomplete: ...`` when the check is on and the bag lacks steps."""
         if self.ledger is None or self.completed:
             return None
         if self.n_steps is None:
@@ -279,7 +279,7 @@ class Recorder(Node):
 
 
 def _finish(node: Recorder, stop: list) -> None:
-    """The completeness line, the closed bag and its one-line summary."""
+    """Return the completeness line, the closed bag and its one-line summary."""
     line = node.completeness_line()
     if line is not None:
         print(line, flush=True)

@@ -1,4 +1,5 @@
-"""Copy a bag into a new, complete one (e.g. a bag whose recorder was killed).
+"""
+Copy a bag into a new, complete one (e.g. a bag whose recorder was killed).
 
 Pure module (the bag reader and writer).
 """
@@ -16,7 +17,8 @@ __all__ = ['rewrite_bag']
 
 def rewrite_bag(src, dst, *, recover: bool = True, compression: str = 'none',
                 compression_preset: str = 'default') -> Dict[str, Any]:
-    """Copy ``src`` into a new, complete, indexed bag ``dst``; return the new bag's summary.
+    """
+    Copy ``src`` into a new, complete, indexed bag ``dst``; return the new bag's summary.
 
     Topics, QoS, attachments, metadata records, custom data and both timestamps of every
     message are carried over; a recovered source is noted in ``custom_data``

@@ -1,4 +1,5 @@
-"""When the player publishes what: its timeline as a pure function of the bag (no DDS).
+"""
+When the player publishes what: its timeline as a pure function of the bag (no DDS).
 
 Paced (``rate`` R): a message logged at ``t`` is due ``(t - start) / R`` of wall time after
 the start; with a synthesized clock, a ``/clock`` tick is due every ``clock period`` of wall
@@ -37,7 +38,7 @@ Event = Union[Tick, Send]
 
 def paced(messages: Iterable, start_ns: int, rate: float,
           clock_period_ns: Optional[int] = None) -> Iterator[Event]:
-    """The paced timeline: messages at their log-time spacing / ``rate``, ticks in between."""
+    """Yield the paced timeline: messages at their log-time spacing / ``rate``, ticks between."""
     next_tick = 0 if clock_period_ns else None
     for m in messages:
         due = int((m.log_time_ns - start_ns) / rate)
@@ -48,7 +49,7 @@ def paced(messages: Iterable, start_ns: int, rate: float,
 
 
 def burst(messages: Iterable, clock_period_ns: Optional[int] = None) -> Iterator[Event]:
-    """The fast timeline: everything due at once, a tick per clock period of bag time."""
+    """Yield the fast timeline: everything due at once, a tick per clock period of bag time."""
     last = None
     for m in messages:
         if clock_period_ns and (last is None or m.log_time_ns - last >= clock_period_ns):
@@ -66,7 +67,7 @@ def timeline(messages: Iterable, start_ns: int, rate: float, fast: bool,
 
 
 def superseded(event: Event, now_ns: int, clock_period_ns: Optional[int]) -> bool:
-    """True for a paced tick whose successor is already due at ``now_ns`` (skip it)."""
+    """Return True for a paced tick whose successor is already due at ``now_ns`` (skip it)."""
     return (isinstance(event, Tick) and bool(clock_period_ns)
             and now_ns >= event.due_ns + clock_period_ns)
 

@@ -1,4 +1,5 @@
-"""Message types: names, the definitions stored as MCAP schemas, type hashes, Python classes.
+"""
+Message types: names, the definitions stored as MCAP schemas, type hashes, Python classes.
 
 :func:`message_definition` builds the full concatenated ``ros2msg`` text exactly as
 ``rosbag2_storage_mcap``'s ``message_definition_cache.cpp`` does, from the installed
@@ -15,8 +16,8 @@ from __future__ import annotations
 import functools
 import json
 import os
-import re
 from pathlib import Path
+import re
 from typing import List, Optional, Tuple
 
 from auv_bag.base import BagError
@@ -111,7 +112,8 @@ def _full_text(root: str, ext: str) -> str:
 
 @functools.lru_cache(maxsize=None)
 def message_definition(msgtype: str) -> Tuple[str, str]:
-    """Full concatenated definition of ``msgtype`` as rosbag2 stores it in an MCAP schema.
+    """
+    Full concatenated definition of ``msgtype`` as rosbag2 stores it in an MCAP schema.
 
     The main ``.msg`` text, then for each dependency (sorted, depth first, each once) a line of 80
     ``=``, ``MSG: pkg/Type`` and that type's text.  Falls back to the ``.idl`` files
@@ -121,6 +123,7 @@ def message_definition(msgtype: str) -> Tuple[str, str]:
     -------
     (encoding, text) : (str, str)
         encoding is ``'ros2msg'``, ``'ros2idl'`` or ``''`` (definition not found: text empty).
+
     """
     pkg, sub, name = split_type(msgtype)
     try:
@@ -153,7 +156,8 @@ def type_description_hash(msgtype: str) -> str:
 
 @functools.lru_cache(maxsize=None)
 def get_message_class(msgtype: str):
-    """The Python class of ``pkg/msg/Type`` (``rosidl_runtime_py.utilities.get_message``).
+    """
+    Return the Python class of ``pkg/msg/Type`` (``rosidl_runtime_py.utilities.get_message``).
 
     Without ``rosidl_runtime_py`` the class is imported from ``<pkg>.msg`` the same way.
     Raises :class:`BagError` when the type is not installed.

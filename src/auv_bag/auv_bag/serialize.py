@@ -1,4 +1,5 @@
-"""CDR bytes: what DDS sends for a message object, and small readers of raw payloads.
+"""
+CDR bytes: what DDS sends for a message object, and small readers of raw payloads.
 
 DDS delivers and accepts CDR bytes, so the recorder stores and the player publishes raw bytes
 (``Publisher.publish(bytes)``, raw subscriptions).  For message *objects* (tests, tools),
@@ -74,7 +75,8 @@ def message_type_name(message) -> str:
 
 
 def serialize(message) -> bytes:
-    """``rclpy.serialization.serialize_message`` cut to the exact CDR length (what DDS sends).
+    """
+    ``rclpy.serialization.serialize_message`` cut to the exact CDR length (what DDS sends).
 
     The exact form is checked by deserializing it; when the size cannot be computed the rclpy
     bytes are returned unchanged.
@@ -99,6 +101,6 @@ def serialize(message) -> bytes:
 
 
 def raw_string(buf: bytes) -> str:
-    """The ``data`` of a CDR-serialised ``std_msgs/String`` (little endian, as rclpy writes)."""
+    """Return the ``data`` of a CDR-serialised ``std_msgs/String`` (little endian, as rclpy)."""
     (n,) = _U32.unpack_from(buf, 4)
     return bytes(buf[8:8 + max(0, n - 1)]).decode('utf-8', 'replace')

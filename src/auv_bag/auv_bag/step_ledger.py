@@ -1,4 +1,5 @@
-"""Which lockstep steps a recording holds, per topic (pure, no ROS).
+"""
+Which lockstep steps a recording holds, per topic (pure, no ROS).
 
 The recorder feeds every message of the lockstep topics (stamped ``t_k = k dt``) into a
 :class:`StepLedger`; once the clock reports the run done (``done: N steps``) the bag is
@@ -22,7 +23,7 @@ _DONE = re.compile(r'^done: (\d+) steps')
 
 
 def parse_done(text: str) -> int | None:
-    """Number of steps of a clock status ``done: N steps, ...``; None for any other status."""
+    """Return N of a clock status ``done: N steps, ...``; None for any other status."""
     m = _DONE.match(text)
     return int(m.group(1)) if m else None
 
@@ -48,7 +49,8 @@ def vehicle_of(topic: str) -> int | None:
 
 
 class StepLedger:
-    """Steps seen per topic.
+    """
+    Steps seen per topic.
 
     Parameters
     ----------
@@ -56,6 +58,7 @@ class StepLedger:
         The topics that carry one message per step.
     dt_ns : int
         Step length in ns (> 0): a stamp maps to ``k = round(stamp / dt_ns)``.
+
     """
 
     def __init__(self, topics, dt_ns: int):
@@ -87,8 +90,7 @@ class StepLedger:
                 self._lacking[topic] -= 1
 
     def excuse_down(self, down: dict[int, list]) -> None:
-        """Steps at which a vehicle was down (:func:`down_steps`) are not expected on its
-        topics."""
+        """Expect no message on a vehicle's topics at steps it was down (:func:`down_steps`)."""
         self._excused = {}
         for topic in self._seen:
             j = vehicle_of(topic)
@@ -107,7 +109,7 @@ class StepLedger:
         return [k for k in range(n) if not self._is_excused(topic, k)]
 
     def expect(self, n_steps: int) -> None:
-        """The run has ``n_steps`` steps: from now on :meth:`complete` is O(topics)."""
+        """Return the run has ``n_steps`` steps: from now on :meth:`complete` is O(topics)."""
         self._n = int(n_steps)
         self._lacking = {}
         for t, s in self._seen.items():
@@ -128,8 +130,11 @@ class StepLedger:
         return out
 
     def complete(self, n_steps: int | None = None) -> bool:
-        """True when every topic holds every step ``0 .. n_steps-1`` (default: the expected
-        count of :meth:`expect`)."""
+        """
+        Return True when every topic holds every step ``0 .. n_steps-1``.
+
+        ``n_steps`` defaults to the expected count of :meth:`expect`.
+        """
         if n_steps is not None and n_steps != self._n:
             self.expect(n_steps)
         if self._n is None:

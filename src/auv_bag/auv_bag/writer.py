@@ -1,4 +1,5 @@
-"""Write rosbag2-shaped bags: a folder with ``metadata.yaml`` and one MCAP file, on ``mcap``.
+"""
+Write rosbag2-shaped bags: a folder with ``metadata.yaml`` and one MCAP file, on ``mcap``.
 
 Layout (what ``ros2 bag record -s mcap`` writes on Jazzy)::
 
@@ -34,12 +35,12 @@ Pure module: rclpy is imported only to serialize message objects (:meth:`write_m
 from __future__ import annotations
 
 import json
+from pathlib import Path
 import threading
 import time
-from pathlib import Path
 from typing import Any, Dict, List, Optional
 
-from auv_bag.base import ROSBAG2_RECORD, BagError, TopicInfo
+from auv_bag.base import BagError, ROSBAG2_RECORD, TopicInfo
 from auv_bag.metadata import bag_information, serialized_metadata, write_metadata
 from auv_bag.qos import dump_qos_profiles, parse_qos_profiles
 from auv_bag.schema import message_definition, normalize_type, type_description_hash
@@ -54,7 +55,8 @@ _MCAP_ZSTD_LEVEL = 3            # what mcap-python's Writer uses (zstandard.comp
 
 
 class _ZstdAtLevel:
-    """Stands in for ``zstandard`` inside ``mcap.writer``.
+    """
+    Stands in for ``zstandard`` inside ``mcap.writer``.
 
     mcap-python's Writer compresses every chunk with ``zstandard.compress(data)`` (level 3, no
     option).  This proxy compresses at the level of the :class:`BagWriter` that is writing
@@ -118,7 +120,8 @@ def _create_folder(path: Path):
 
 
 class BagWriter:
-    """Write a rosbag2 (Jazzy, MCAP storage) bag folder.
+    """
+    Write a rosbag2 (Jazzy, MCAP storage) bag folder.
 
     Parameters
     ----------
@@ -135,6 +138,7 @@ class BagWriter:
 
     Use as a context manager, or call :meth:`close` (idempotent).  :meth:`flush` writes the open
     chunk so that a killed writer loses only what came after the last flush.
+
     """
 
     def __init__(self, path, *, compression: str = 'none', compression_preset: str = 'default',
@@ -173,7 +177,7 @@ class BagWriter:
             raise BagError(f'{self.path}: bag is closed')
 
     def _call(self, method, *args, **kwargs):
-        """A call into the mcap Writer that may compress a chunk, at this bag's zstd level."""
+        """Call into the mcap Writer (it may compress a chunk) at this bag's zstd level."""
         if self._zstd is None:
             return method(*args, **kwargs)
         self._zstd.current.level = ZSTD_LEVELS[self.compression_preset]
@@ -219,7 +223,8 @@ class BagWriter:
 
     def write(self, topic: str, data, log_time_ns: int,
               publish_time_ns: Optional[int] = None) -> None:
-        """Write one message: serialized CDR bytes on a registered topic, or a ROS message.
+        """
+        Write one message: serialized CDR bytes on a registered topic, or a ROS message.
 
         A ROS message object is serialized (:func:`auv_bag.serialize.serialize`) and its topic
         registered on first use, as :meth:`write_message`.  ``publish_time_ns`` (when it was
@@ -282,7 +287,7 @@ class BagWriter:
         self._call(self._writer.add_metadata, name=name, data=record)
 
     def set_custom_data(self, key: str, value: str) -> None:
-        """A ``custom_data`` entry of ``metadata.yaml`` (string to string, as rosbag2)."""
+        """Return a ``custom_data`` entry of ``metadata.yaml`` (string to string, as rosbag2)."""
         self._custom_data[str(key)] = str(value)
 
     def flush(self) -> None:
@@ -297,12 +302,13 @@ class BagWriter:
                 for n, t in self._topics.items()}
 
     def bag_metadata(self) -> Dict[str, Any]:
-        """The ``rosbag2_bagfile_information`` mapping for the current content."""
+        """Return the ``rosbag2_bagfile_information`` mapping for the current content."""
         return bag_information(self._topics.values(), self.mcap_path.name, self.message_count,
                                self._start, self._end, self._custom_data, self.ros_distro)
 
     def close(self) -> Dict[str, Any]:
-        """Finish the MCAP (summary, indexes, footer) and write ``metadata.yaml``.
+        """
+        Finish the MCAP (summary, indexes, footer) and write ``metadata.yaml``.
 
         Returns a small summary: path, messages, topics, duration_s, size_bytes.
         """

@@ -1,18 +1,22 @@
-"""The project's acoustic messages in bags: the stored schema text, decoded by mcap_ros2 and
-rosbags from that text alone (what Foxglove and ros2 bag do with a recording)."""
+"""
+The project's acoustic messages in bags: the stored schema text, decoded by other readers.
 
+mcap_ros2 and rosbags decode them from that text alone (what Foxglove and ros2 bag do with
+a recording).
+"""
+
+from pathlib import Path
 import random
 import sys
-from pathlib import Path
-
-import pytest
 
 from auv_common.core import acoustic as A
+import pytest
 
 _ROOT = Path(__file__).resolve().parents[3]
 sys.path.insert(0, str(_ROOT / 'src' / 'auv_common' / 'test'))  # the message samples
 sys.path.insert(0, str(_ROOT / 'test'))                          # project test helpers
-from acoustic_samples import delivery_msg, random_delivery  # noqa: E402
+# must follow the sys.path set-up above, so it cannot take its sorted place
+from acoustic_samples import delivery_msg, random_delivery  # noqa: E402,I100
 from proc_utils import to_plain  # noqa: E402
 
 DELIVERY = 'auv_interfaces/msg/AcousticDelivery'
@@ -32,11 +36,11 @@ def test_schema_text_of_the_recorder():
 
 @pytest.fixture(scope='module')
 def delivery_bag(tmp_path_factory):
-    """A bag written by the recorder's BagWriter with deliveries encoded by our codec."""
+    """Return a bag written by the recorder's BagWriter with deliveries encoded by our codec."""
     from auv_bag.writer import BagWriter
     rng = random.Random(14)
-    sent = [random_delivery(rng, n) for n in [0, 1, 2, 30] + [rng.randint(0, 30)
-                                                             for _ in range(12)]]
+    sizes = [0, 1, 2, 30] + [rng.randint(0, 30) for _ in range(12)]
+    sent = [random_delivery(rng, n) for n in sizes]
     path = tmp_path_factory.mktemp('bags') / 'acomms'
     with BagWriter(path) as writer:
         writer.add_topic('/acomms/auv1/delivery', DELIVERY)

@@ -1,26 +1,15 @@
-"""auv_bag: the rosbag2/MCAP writer and reader, checked against independent readers.
+"""
+auv_bag: the rosbag2/MCAP writer and reader, checked against independent readers.
 
 No DDS here: messages are serialized with rclpy and written with BagWriter, then read back with
 our BagReader, with ``mcap_ros2`` (decoding from the schema stored in the file) and with
 ``rosbags`` (reading the folder as rosbag2 does), and compared field by field.
 """
 
+from pathlib import Path
 import shutil
 import struct
 import sys
-from pathlib import Path
-
-import pytest
-import yaml
-from builtin_interfaces.msg import Time
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
-from geometry_msgs.msg import Pose, PoseArray
-from nav_msgs.msg import Odometry
-from rclpy.duration import Duration
-from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
-from rosgraph_msgs.msg import Clock
-from sensor_msgs.msg import JointState
-from std_msgs.msg import String
 
 from auv_bag import schema
 from auv_bag.base import BagError
@@ -28,10 +17,22 @@ from auv_bag.qos import dump_qos_profiles, parse_qos_profiles, qos_from_dicts, q
 from auv_bag.reader import BagReader
 from auv_bag.rewrite import rewrite_bag
 from auv_bag.serialize import raw_string, serialize
-from auv_bag.writer import ZSTD_LEVELS, BagWriter
+from auv_bag.writer import BagWriter, ZSTD_LEVELS
+from builtin_interfaces.msg import Time
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from geometry_msgs.msg import Pose, PoseArray
+from nav_msgs.msg import Odometry
+import pytest
+from rclpy.duration import Duration
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import JointState
+from std_msgs.msg import String
+import yaml
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[3] / 'test'))   # test helpers
-from proc_utils import to_plain  # noqa: E402
+# must follow the sys.path set-up above, so it cannot take its sorted place
+from proc_utils import to_plain  # noqa: E402,I100
 
 T0 = 1_700_000_000_000_000_000          # log times, ns
 LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
@@ -94,7 +95,7 @@ SENT = 250_000                          # ns from the (given) publish time to th
 
 @pytest.fixture(scope='module')
 def written(tmp_path_factory):
-    """A bag with five streams of N messages, a latched String, attachments and metadata."""
+    """Return a bag with five streams of N messages, a latched String, attachments and metadata."""
     path = tmp_path_factory.mktemp('bags') / 'run1'
     sent = {topic: [] for topic in STREAMS}
     with BagWriter(path) as writer:
@@ -297,7 +298,7 @@ def _corrupt_cases(tmp_path, good):
     sqlite = tmp_path / 'sqlite'
     shutil.copytree(good, sqlite)
     meta = (sqlite / 'metadata.yaml').read_text().replace('storage_identifier: mcap',
-                                                         'storage_identifier: sqlite3')
+                                                          'storage_identifier: sqlite3')
     (sqlite / 'metadata.yaml').write_text(meta)
     missing = tmp_path / 'missing'
     shutil.copytree(good, missing)

@@ -5,15 +5,14 @@ import shutil
 import subprocess
 import sys
 
-import pytest
-from builtin_interfaces.msg import Time
-from nav_msgs.msg import Odometry
-from std_msgs.msg import String
-
 from auv_bag import info
 from auv_bag.qos import qos_to_dict
 from auv_bag.reader import BagReader
 from auv_bag.writer import BagWriter
+from builtin_interfaces.msg import Time
+from nav_msgs.msg import Odometry
+import pytest
+from std_msgs.msg import String
 
 T0 = 1_700_000_000_000_000_000
 

@@ -2,10 +2,9 @@
 
 import argparse
 
-import pytest
-
 from auv_bag import params
 from auv_bag._compat import validate_flat
+import pytest
 
 
 def recorder(**given):

@@ -1,4 +1,5 @@
-"""The player node as a real process: replay a bag, record the replay, compare.
+"""
+The player node as a real process: replay a bag, record the replay, compare.
 
 Source bags are written with BagWriter (known log times); the player publishes them under
 ``/replay`` and the recorder process records that.  Content must be byte-identical; in paced mode
@@ -6,15 +7,16 @@ the inter-message gaps must be the recorded ones divided by the rate, within a r
 """
 
 import os
+from pathlib import Path
 import signal
 import statistics
 import sys
-from pathlib import Path
 
 import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[3] / 'test'))   # test helpers
-from proc_utils import (process_manager, ros_env, stop_process,  # noqa: E402,F401
+# must follow the sys.path set-up above, so it cannot take its sorted place
+from proc_utils import (process_manager, ros_env, stop_process,  # noqa: E402,F401,I100
                         unique_domain_id, wait_for_output, ws_executable)
 
 pytestmark = pytest.mark.graph
@@ -133,7 +135,7 @@ def test_paced_replay_keeps_content_and_gaps_scaled_by_rate(source_bags, tmp_pat
 
 
 def test_fast_replay_is_lossless_and_republishes_the_bags_clock(source_bags, tmp_path,
-                                                                 process_manager):  # noqa: F811
+                                                                process_manager):  # noqa: F811
     source = source_bags / 'burst'
     out, player, _ = _play_and_record(process_manager, tmp_path, source, '--fast', '--clock')
     _, src, _ = _raw(source)

@@ -1,4 +1,5 @@
-"""The recorder node as a real process on real DDS, checked against independent bag readers.
+"""
+The recorder node as a real process on real DDS, checked against independent bag readers.
 
 A publisher node in the test process (own rclpy Context on the test's own domain) publishes
 known Odometry, JointState, PoseArray, a transient-local String, Clock and DiagnosticArray
@@ -8,25 +9,26 @@ our BagReader, and compared field by field with what was published.
 """
 
 import os
+from pathlib import Path
 import signal
 import sys
 import threading
 import time
 import types
-from pathlib import Path
 
 import pytest
 import yaml
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[3] / 'test'))   # test helpers
-from proc_utils import (process_manager, ros_context, ros_env, stop_process,  # noqa: E402,F401
-                        to_plain,
-                        unique_domain_id, wait_for_output, wait_until, ws_executable)
+# must follow the sys.path set-up above, so it cannot take its sorted place
+from proc_utils import (  # noqa: E402,F401,I100
+    process_manager, ros_context, ros_env, stop_process,
+    to_plain, unique_domain_id, wait_for_output, wait_until, ws_executable)
 
 pytestmark = pytest.mark.graph
 
 N = 200                      # messages per stream in the round trip
-RELIABLE = dict(depth=50)
+RELIABLE = {'depth': 50}
 
 
 class Graph(types.SimpleNamespace):
@@ -169,8 +171,8 @@ def test_round_trip_is_lossless_and_readable_by_mcap_ros2_and_rosbags(graph):
     assert {'version', 'storage_identifier', 'duration', 'starting_time', 'message_count',
             'topics_with_message_count', 'compression_format', 'compression_mode',
             'relative_file_paths', 'files', 'custom_data', 'ros_distro'} <= set(info)
-    assert (info['version'], info['storage_identifier'], info['ros_distro']) == (9, 'mcap',
-                                                                              'jazzy')
+    assert (info['version'], info['storage_identifier'], info['ros_distro']) == (
+        9, 'mcap', 'jazzy')
     assert info['relative_file_paths'] == ['run_0.mcap']
     assert info['custom_data']['auv_bringup.seed'] == '42'
     topics = {e['topic_metadata']['name']: e for e in info['topics_with_message_count']}
@@ -201,7 +203,7 @@ def test_round_trip_is_lossless_and_readable_by_mcap_ros2_and_rosbags(graph):
                                                              config.read_bytes())]
     # log_time is the reception time, publish_time the DDS source timestamp (both wall clock
     # here, as rosbag2 stamps them), not the header stamp
-    raw = [m for m in bag.raw_messages([f'{ns}/odom'])]
+    raw = list(bag.raw_messages([f'{ns}/odom']))
     sent_ns = [m.publish_time_ns for m in raw]
     assert sent_ns == sorted(sent_ns) and sent_ns[0] != 0
     assert all(0 <= m.log_time_ns - m.publish_time_ns < 10e9 for m in raw)

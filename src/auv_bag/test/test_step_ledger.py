@@ -3,10 +3,9 @@
 import json
 import struct
 
+from auv_bag.step_ledger import (
+    down_steps, parse_done, raw_stamp_ns, raw_string, StepLedger, vehicle_of)
 import pytest
-
-from auv_bag.step_ledger import (StepLedger, down_steps, parse_done, raw_stamp_ns, raw_string,
-                                 vehicle_of)
 
 DT = 50_000_000
 
