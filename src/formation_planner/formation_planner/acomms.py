@@ -1,4 +1,5 @@
-"""Acoustic channel between the vehicles: delay, range, loss, modem rate, size (pure, no ROS).
+"""
+Acoustic channel between the vehicles: delay, range, loss, modem rate, size (pure, no ROS).
 
 The thesis assumes perfect communication and names limited communication as the next
 problem (sections 1.3, 5, 7.3).  This module is the seeded channel model that sits between
@@ -76,7 +77,8 @@ _T_EPS = 1e-9                          # s, tolerance of time comparisons
 
 
 def encoded_size(msg) -> int:
-    """Estimated packed size (bytes) of a :class:`~formation_planner.planner.PeerMessage`.
+    """
+    Estimated packed size (bytes) of a :class:`~formation_planner.planner.PeerMessage`.
 
     30 B for the state alone, 50 B with a target estimate, 90 B with its covariance.
     """
@@ -91,7 +93,8 @@ def encoded_size(msg) -> int:
 
 @dataclass(frozen=True)
 class ChannelConfig:
-    """Parameters of the acoustic channel (the same for every link).
+    """
+    Parameters of the acoustic channel (the same for every link).
 
     Attributes
     ----------
@@ -123,6 +126,7 @@ class ChannelConfig:
     dt : float
         Step of the stamps (s, > 0): stamps are ``k dt``; used for the modem interval
         and the message step of the loss draw.
+
     """
 
     enabled: bool = False
@@ -211,7 +215,8 @@ class _Link:
 
 
 class AcousticChannel:
-    """What vehicle ``receiver_index`` hears of the others; see the module docstring.
+    """
+    What vehicle ``receiver_index`` hears of the others; see the module docstring.
 
     Parameters
     ----------
@@ -221,6 +226,7 @@ class AcousticChannel:
         Index of the receiving vehicle (>= 0).
     seed : int, optional
         Overrides ``cfg.seed`` (normally the scenario seed).
+
     """
 
     def __init__(self, cfg: ChannelConfig | None = None, receiver_index: int = 0,
@@ -238,7 +244,7 @@ class AcousticChannel:
 
     # -- the parts of a message's fate ---------------------------------------------------
     def is_transmitted(self, stamp: float) -> bool:
-        """True when a message stamped ``stamp`` gets a modem slot (``s mod I < dt``)."""
+        """Return True when a message stamped ``stamp`` gets a modem slot (``s mod I < dt``)."""
         interval = self.cfg.min_interval
         if not self.cfg.enabled or interval <= 0.0:
             return True
@@ -254,7 +260,7 @@ class AcousticChannel:
         return p
 
     def draw(self, sender: int, stamp: float) -> float:
-        """The uniform draw in [0, 1) of the message of ``sender`` stamped ``stamp``."""
+        """Return the uniform draw in [0, 1) of the message of ``sender`` stamped ``stamp``."""
         k_m = int(round(stamp / self.cfg.dt))
         return float(np.random.default_rng(
             (self.cfg.seed, int(sender), self.index, max(k_m, 0))).random())
@@ -301,7 +307,8 @@ class AcousticChannel:
         link.flight.append((msg.stamp + self.delay(rng), msg.stamp, msg))
 
     def receive(self, k: int, t: float, own_xy, raw: dict) -> dict:
-        """Ingest this step's raw messages; return the latest delivered message per sender.
+        """
+        Ingest this step's raw messages; return the latest delivered message per sender.
 
         Parameters
         ----------
@@ -321,6 +328,7 @@ class AcousticChannel:
         dict int -> PeerMessage
             For every sender ever delivered: its newest delivered message, senders in
             index order.
+
         """
         if isinstance(k, bool) or not isinstance(k, Integral) or k < 0:
             raise ValueError(f'AcousticChannel.receive: k expected an integer >= 0, '
@@ -361,8 +369,11 @@ class AcousticChannel:
         return out
 
     def reset(self) -> None:
-        """Forget the messages in flight and the delivered ones (receiver restarted); the
-        in-flight ones are counted ``dropped.down``.  Counters are kept."""
+        """
+        Forget the messages in flight and the delivered ones (receiver restarted).
+
+        The in-flight ones are counted ``dropped.down``.  Counters are kept.
+        """
         for link in self._links.values():
             link.dropped['down'] += len(link.flight)
             link.flight = []

@@ -56,6 +56,7 @@ is a line-abreast formation:
 reference: the text of scenario 2 explains the wings' oscillations by "trying to account
 for the position of the other vehicles", and Fig 5.3 has the lead's state flowing to the
 wings.  See :func:`wing_reference`.
+
 """
 
 from __future__ import annotations

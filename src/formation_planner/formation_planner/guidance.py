@@ -40,6 +40,7 @@ Linearised with a perfect heading loop at speed ``U`` the cross-track dynamics a
 
 What the vehicle knows: only its own position and the target estimate -- the integral
 estimates the crab from the cross-track error, no current measurement is needed.
+
 """
 
 from __future__ import annotations

@@ -1,4 +1,5 @@
-"""The formation planner of one vehicle, thesis chapters 3 and 5 (pure, no ROS).
+"""
+The formation planner of one vehicle, thesis chapters 3 and 5 (pure, no ROS).
 
 One :class:`FormationPlanner` per vehicle; :meth:`FormationPlanner.step` is called once
 per control step ``t_k`` (INTERFACES.md, "Step semantics") with the vehicle's state, its
@@ -62,6 +63,7 @@ Logic of one step
 
 Deterministic: no randomness and no clock; the output depends only on the inputs and
 the planner's history of inputs.
+
 """
 
 from __future__ import annotations
@@ -70,20 +72,18 @@ from dataclasses import dataclass, field
 import math
 from numbers import Integral
 
-import numpy as np
-
 from auv_common.core.util import check_number, wrap_scalar
 from formation_planner.estimator import (
-    Contact, EstimatorConfig, TargetEstimate, TargetEstimator, polar_measurement_cov,
+    Contact, EstimatorConfig, polar_measurement_cov, TargetEstimate, TargetEstimator,
     validate_estimator)
 from formation_planner.formation import (
-    SLOT_POLICIES, Formation, line_abreast, reform_slots, search_triangle)
+    Formation, line_abreast, reform_slots, search_triangle, SLOT_POLICIES)
 from formation_planner.geometry import (
-    lookahead_heading,
-    lead_reference, search_path_point, slot_reference, target_from_contact,
+    lead_reference, lookahead_heading, search_path_point, slot_reference, target_from_contact,
     wing_reference)
-from formation_planner.guidance import ILOS, GuidanceConfig, validate_guidance
-from formation_planner.modes import MODES, SEARCH, TRACK, ModeMachine
+from formation_planner.guidance import GuidanceConfig, ILOS, validate_guidance
+from formation_planner.modes import ModeMachine, MODES, SEARCH, TRACK
+import numpy as np
 
 __all__ = [
     'PeerMessage', 'PlannerConfig', 'PlannerOutput', 'validate_planner',
@@ -95,7 +95,8 @@ _T_EPS = 1e-9     # s: ages within this of a timeout count as equal to it (float
 
 @dataclass(frozen=True, eq=False)
 class PeerMessage:
-    """What a vehicle broadcasts every step (the acoustic link's payload).
+    """
+    What a vehicle broadcasts every step (the acoustic link's payload).
 
     Attributes
     ----------
@@ -110,6 +111,7 @@ class PeerMessage:
     target : TargetEstimate or None
         Sender's best target estimate (own or relayed), stamped with the time of its
         last contact; None if it has none.
+
     """
 
     index: int
@@ -138,7 +140,8 @@ class PeerMessage:
 
 @dataclass(frozen=True)
 class PlannerConfig:
-    """Parameters of the formation planner (same for every vehicle).
+    """
+    Parameters of the formation planner (same for every vehicle).
 
     Attributes
     ----------
@@ -198,6 +201,7 @@ class PlannerConfig:
         Heading law in a current (:mod:`formation_planner.guidance`): ``'lookahead'``
         (default, the headings above) or ``'ilos'`` (integral LOS: the aim points of the
         lead and of the look-ahead law shifted across their paths by the integral).
+
     """
 
     n_vehicles: int = 3
@@ -278,7 +282,8 @@ def validate_planner(cfg: PlannerConfig) -> PlannerConfig:
 
 @dataclass(frozen=True, eq=False)
 class PlannerOutput:
-    """Result of one planner step.
+    """
+    Result of one planner step.
 
     Attributes
     ----------
@@ -307,6 +312,7 @@ class PlannerOutput:
     slot_offset : (float, float)
         ``(along, cross)`` (m) of this vehicle's slot in the formation in use (mirrored
         if the slot policy mirrored the set).
+
     """
 
     stamp: float
@@ -324,13 +330,18 @@ class PlannerOutput:
 
     @property
     def target_std(self) -> float | None:
-        """1-sigma position uncertainty (m) of ``target``: sqrt of the largest eigenvalue
-        of its position covariance; None without an estimate or covariance."""
+        """
+        Return the 1-sigma position uncertainty (m) of ``target``.
+
+        The sqrt of the largest eigenvalue of its position covariance; None without an
+        estimate or covariance.
+        """
         return None if self.target is None else self.target.position_std
 
 
 class FormationPlanner:
-    """Planner of vehicle ``index``; see the module docstring for the logic.
+    """
+    Planner of vehicle ``index``; see the module docstring for the logic.
 
     Parameters
     ----------
@@ -338,6 +349,7 @@ class FormationPlanner:
         Validated here.
     index : int
         This vehicle's index, 0 <= index < n_vehicles.
+
     """
 
     def __init__(self, cfg: PlannerConfig, index: int):
@@ -369,7 +381,7 @@ class FormationPlanner:
 
     # -- helpers -----------------------------------------------------------------------
     def _alive(self, t: float, peers: dict[int, PeerMessage]) -> list[int]:
-        """Indices considered alive at t (sorted).  The hook for dead-peer timeouts."""
+        """Return the indices considered alive at t (sorted).  The hook for dead-peer timeouts."""
         cfg = self.cfg
         alive = {self.index}
         for j, msg in peers.items():
@@ -452,7 +464,8 @@ class FormationPlanner:
     # -- the step ----------------------------------------------------------------------
     def step(self, t: float, x, contacts: list[Contact],
              peers: dict[int, PeerMessage]) -> PlannerOutput:
-        """One planner step at time ``t`` (s); the stages follow the module docstring.
+        """
+        One planner step at time ``t`` (s); the stages follow the module docstring.
 
         Parameters
         ----------
@@ -469,6 +482,7 @@ class FormationPlanner:
         Returns
         -------
         PlannerOutput
+
         """
         events: list[str] = []
         xs = np.array(x, dtype=float).reshape(-1)
@@ -518,8 +532,11 @@ class FormationPlanner:
 
     def _best_estimate(self, t: float, peers: dict, alive_peers: list,
                        events: list[str]) -> tuple:
-        """The freshest estimate (own first, then the lowest peer index) and its
-        extrapolation to ``t``: ``(as received, at t)``."""
+        """
+        Return the freshest estimate and its extrapolation to ``t``: ``(as received, at t)``.
+
+        Own first, then the lowest peer index.
+        """
         best = self.estimator.estimate()
         source = 'own' if best is not None else None
         for j in alive_peers:
@@ -565,8 +582,12 @@ class FormationPlanner:
             self._offset = (formation.name, offset)
 
     def _anchor(self, t: float, lead: int, peers: dict, events: list[str]):
-        """Where a wing's formation is anchored: the lead's (extrapolated) position, the
-        search path point while the lead is not heard, None for the lead itself."""
+        """
+        Return where a wing's formation is anchored.
+
+        The lead's (extrapolated) position, the search path point while the lead is not
+        heard, None for the lead itself.
+        """
         if self.index == lead:
             anchor = None
         elif lead in peers:
@@ -582,9 +603,11 @@ class FormationPlanner:
 
     def _reference(self, t: float, xs: np.ndarray, target_t, anchor, offset, lead: int,
                    slot: int) -> np.ndarray:
-        """``x_ref``: track (8.1)-(8.9) when ``target_t`` is given, else the search slot.
+        """
+        ``x_ref``: track (8.1)-(8.9) when ``target_t`` is given, else the search slot.
 
-        ``(use_track, lead, slot)`` keys the ILOS integral of each path."""
+        ``(use_track, lead, slot)`` keys the ILOS integral of each path.
+        """
         cfg = self.cfg
         X, Y = float(xs[3]), float(xs[4])
         use_track = target_t is not None
@@ -619,8 +642,11 @@ class FormationPlanner:
         return np.array([u_ref, 0.0, 0.0, xr, yr, wrap_scalar(pr)])
 
     def _track_speed(self, target_t) -> float:
-        """u_ref in track mode: the target's speed (else the last known, else the default),
-        never above the rated ``u_max``."""
+        """
+        Return u_ref in track mode, never above the rated ``u_max``.
+
+        The target's speed, else the last known, else the default.
+        """
         if target_t.speed is not None:
             u_ref = target_t.speed
         elif self._last_speed is not None:

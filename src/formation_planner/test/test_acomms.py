@@ -2,15 +2,14 @@
 
 import math
 
-import numpy as np
-from numpy.testing import assert_allclose
-import pytest
-
 from formation_planner.acomms import (
-    COV_BYTES, STATE_BYTES, TARGET_BYTES, AcousticChannel, ChannelConfig, encoded_size,
+    AcousticChannel, ChannelConfig, COV_BYTES, encoded_size, STATE_BYTES, TARGET_BYTES,
     total_counters, validate_channel)
 from formation_planner.estimator import TargetEstimate
 from formation_planner.planner import PeerMessage
+import numpy as np
+from numpy.testing import assert_allclose
+import pytest
 
 DT = 0.1
 
@@ -24,8 +23,11 @@ def on(**kw):
 
 
 def run_link(ch, n_steps, sender=1, X=0.0, Y=0.0, own=(0.0, 0.0), target=None):
-    """Feed one message of ``sender`` per step (stamp t_{k-1}, as the runner does);
-    return {stamp: delivery time} of every delivered message."""
+    """
+    Feed one message of ``sender`` per step (stamp t_{k-1}, as the runner does).
+
+    Return {stamp: delivery time} of every delivered message.
+    """
     delivered = {}
     last = None
     for k in range(1, n_steps + 1):
@@ -46,18 +48,18 @@ def test_defaults_are_perfect_links():
 
 
 @pytest.mark.parametrize('kw, match', [
-    (dict(sound_speed=0.0), 'acomms.sound_speed.*> 0.*found 0.0'),
-    (dict(modem_latency=-1.0), 'acomms.modem_latency.*>= 0.*found -1.0'),
-    (dict(max_range=0.0), 'acomms.max_range.*> 0.*found 0.0'),
-    (dict(loss_prob=1.5), r'acomms.loss_prob.*\[0, 1\].*found 1.5'),
-    (dict(loss_range_exponent=2.0), 'acomms.max_range.*finite range.*found inf'),
-    (dict(loss_range_exponent=-1.0), 'loss_range_exponent.*found -1.0'),
-    (dict(min_interval=float('nan')), 'min_interval'),
-    (dict(max_bytes=3.5), 'max_bytes.*integer.*found 3.5'),
-    (dict(oversize='shrink'), "oversize.*found 'shrink'"),
-    (dict(seed=-1), 'seed.*found -1'),
-    (dict(dt=0.0), 'acomms.dt.*found 0.0'),
-    (dict(enabled=1), 'enabled.*bool.*found 1'),
+    ({'sound_speed': 0.0}, 'acomms.sound_speed.*> 0.*found 0.0'),
+    ({'modem_latency': -1.0}, 'acomms.modem_latency.*>= 0.*found -1.0'),
+    ({'max_range': 0.0}, 'acomms.max_range.*> 0.*found 0.0'),
+    ({'loss_prob': 1.5}, r'acomms.loss_prob.*\[0, 1\].*found 1.5'),
+    ({'loss_range_exponent': 2.0}, 'acomms.max_range.*finite range.*found inf'),
+    ({'loss_range_exponent': -1.0}, 'loss_range_exponent.*found -1.0'),
+    ({'min_interval': float('nan')}, 'min_interval'),
+    ({'max_bytes': 3.5}, 'max_bytes.*integer.*found 3.5'),
+    ({'oversize': 'shrink'}, "oversize.*found 'shrink'"),
+    ({'seed': -1}, 'seed.*found -1'),
+    ({'dt': 0.0}, 'acomms.dt.*found 0.0'),
+    ({'enabled': 1}, 'enabled.*bool.*found 1'),
 ])
 def test_config_errors_name_the_field(kw, match):
     with pytest.raises(ValueError, match=match):

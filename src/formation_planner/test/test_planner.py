@@ -2,24 +2,23 @@
 
 import math
 
-import numpy as np
-from numpy.testing import assert_allclose, assert_array_equal
-import pytest
-
 from formation_planner.estimator import Contact, EstimatorConfig, TargetEstimate
 from formation_planner.formation import line_abreast
 from formation_planner.geometry import contact_from_target, lead_reference
 from formation_planner.planner import (
     FormationPlanner, PeerMessage, PlannerConfig, PlannerOutput, validate_planner)
+import numpy as np
+from numpy.testing import assert_allclose, assert_array_equal
+import pytest
 
 D = math.radians
 W = 10.0
 
 
 def make_cfg(**kw):
-    base = dict(n_vehicles=3, L=15.0, track_spacing=W, search_along=10.0, search_cross=8.0,
-                search_heading=D(90), search_speed=1.5, search_origin=(0.0, 0.0),
-                default_target_speed=1.3)
+    base = {'n_vehicles': 3, 'L': 15.0, 'track_spacing': W, 'search_along': 10.0,
+            'search_cross': 8.0, 'search_heading': D(90), 'search_speed': 1.5,
+            'search_origin': (0.0, 0.0), 'default_target_speed': 1.3}
     base.update(kw)
     return PlannerConfig(**base)
 
@@ -43,17 +42,17 @@ def test_default_config_is_valid_and_builds_formations():
 
 
 @pytest.mark.parametrize('kwargs, match', [
-    (dict(n_vehicles=0), 'n_vehicles.*found 0'),
-    (dict(L=-1.0), 'planner.L.*>= 0.*found -1.0'),
-    (dict(search_speed=float('nan')), 'search_speed'),
-    (dict(search_heading=float('inf')), 'search_heading'),
-    (dict(default_target_speed=-0.1), 'default_target_speed'),
-    (dict(search_origin=(0.0, 1.0, 2.0)), 'search_origin.*2 values.*found 3'),
-    (dict(peer_timeout=0.0), 'peer_timeout.*> 0.*found 0.0'),
-    (dict(startup_grace=-1.0), 'startup_grace'),
-    (dict(track_formation=line_abreast(2, 5.0)), "formation 'track'.*at least 3.*found 2"),
-    (dict(search_formation='V'), 'search_formation.*Formation'),
-    (dict(estimator=EstimatorConfig(method='magic')), 'estimator.method'),
+    ({'n_vehicles': 0}, 'n_vehicles.*found 0'),
+    ({'L': -1.0}, 'planner.L.*>= 0.*found -1.0'),
+    ({'search_speed': float('nan')}, 'search_speed'),
+    ({'search_heading': float('inf')}, 'search_heading'),
+    ({'default_target_speed': -0.1}, 'default_target_speed'),
+    ({'search_origin': (0.0, 1.0, 2.0)}, 'search_origin.*2 values.*found 3'),
+    ({'peer_timeout': 0.0}, 'peer_timeout.*> 0.*found 0.0'),
+    ({'startup_grace': -1.0}, 'startup_grace'),
+    ({'track_formation': line_abreast(2, 5.0)}, "formation 'track'.*at least 3.*found 2"),
+    ({'search_formation': 'V'}, 'search_formation.*Formation'),
+    ({'estimator': EstimatorConfig(method='magic')}, 'estimator.method'),
 ])
 def test_config_errors(kwargs, match):
     with pytest.raises(ValueError, match=match):

@@ -2,22 +2,22 @@
 
 import math
 
-import numpy as np
-from numpy.testing import assert_allclose
-import pytest
-
 from formation_planner.estimator import TargetEstimate
 from formation_planner.formation import line_abreast, reform_slots, search_triangle
 from formation_planner.planner import FormationPlanner, PeerMessage, PlannerConfig
+import numpy as np
+from numpy.testing import assert_allclose
+import pytest
 
 D = math.radians
 W = 10.0
 
 
 def make_cfg(**kw):
-    base = dict(n_vehicles=3, L=15.0, track_spacing=W, search_along=10.0, search_cross=8.0,
-                search_heading=D(90), search_speed=1.5, search_origin=(0.0, 0.0),
-                stale_timeout=2.0, peer_timeout=6.0, startup_grace=6.0)
+    base = {'n_vehicles': 3, 'L': 15.0, 'track_spacing': W, 'search_along': 10.0,
+            'search_cross': 8.0, 'search_heading': D(90), 'search_speed': 1.5,
+            'search_origin': (0.0, 0.0),
+            'stale_timeout': 2.0, 'peer_timeout': 6.0, 'startup_grace': 6.0}
     base.update(kw)
     return PlannerConfig(**base)
 
@@ -71,9 +71,9 @@ def test_reform_slots_errors():
 
 # -- configuration -----------------------------------------------------------------------
 @pytest.mark.parametrize('kw, match', [
-    (dict(stale_timeout=7.0), r'stale_timeout: expected <= peer_timeout \(6.0 s\), found 7.0'),
-    (dict(stale_timeout=0.0), 'stale_timeout.*> 0.*found 0.0'),
-    (dict(slot_policy='random'), "slot_policy.*found 'random'"),
+    ({'stale_timeout': 7.0}, r'stale_timeout: expected <= peer_timeout \(6.0 s\), found 7.0'),
+    ({'stale_timeout': 0.0}, 'stale_timeout.*> 0.*found 0.0'),
+    ({'slot_policy': 'random'}, "slot_policy.*found 'random'"),
 ])
 def test_config_errors(kw, match):
     with pytest.raises(ValueError, match=match):
@@ -82,8 +82,12 @@ def test_config_errors(kw, match):
 
 # -- a wing whose lead goes silent -------------------------------------------------------
 def silent_lead_run(policy, t_end, t_silent=1.0):
-    """Vehicle 2's planner; vehicle 0 (lead, x = 0) is last heard with stamp t_silent;
-    vehicle 1 (x = -8, 10 m behind the lead's line) keeps talking. Outputs by step."""
+    """
+    Run vehicle 2's planner with a silent lead; return its outputs by step.
+
+    Vehicle 0 (lead, x = 0) is last heard with stamp t_silent; vehicle 1 (x = -8, 10 m
+    behind the lead's line) keeps talking.
+    """
     p = FormationPlanner(make_cfg(slot_policy=policy), 2)
     outs = {}
     last0 = None
@@ -154,8 +158,11 @@ def test_lost_wing_reassigns_the_slots(policy, offset):
 
 
 def test_wing_disappearing_from_peers_is_lost_at_once():
-    """A caller that drops a vehicle's entry (the perfect-link runner before channels) makes
-    it lost immediately, as before (thesis behaviour kept)."""
+    """
+    A caller that drops a vehicle's entry makes it lost immediately, as before.
+
+    (The perfect-link runner before channels did so; thesis behaviour kept.)
+    """
     p = FormationPlanner(make_cfg(), 0)
     p.step(1.0, state(0, 0), [], {1: msg(1, 0.9, -8, -10), 2: msg(2, 0.9, 8, -10)})
     o = p.step(1.1, state(0, 0), [], {2: msg(2, 1.0, 8, -10)})
@@ -163,8 +170,11 @@ def test_wing_disappearing_from_peers_is_lost_at_once():
 
 
 def test_track_mode_lead_loss_reforms_line_abreast_of_two():
-    """Track mode: after the lead is lost, vehicle 2 takes W abeam of vehicle 1, on its own
-    (starboard) side with 'nearest', perpendicular to the target heading."""
+    """
+    Track mode: after the lead is lost, vehicle 2 takes W abeam of vehicle 1.
+
+    On its own (starboard) side with 'nearest', perpendicular to the target heading.
+    """
     h = D(60)
     tgt = TargetEstimate(9.9, 110.0, 240.0, h, 1.2, None)
     for policy, side in (('index', +1.0), ('nearest', -1.0)):
@@ -181,8 +191,12 @@ def test_track_mode_lead_loss_reforms_line_abreast_of_two():
 
 
 def test_startup_grace_covers_a_latency_channel():
-    """Over a 2 s channel nobody is heard during the first 2 s: with the grace every
-    vehicle keeps the roster's lead instead of taking itself for the lead."""
+    """
+    Over a 2 s channel nobody is heard during the first 2 s.
+
+    With the grace every vehicle keeps the roster's lead instead of taking itself for the
+    lead.
+    """
     p = FormationPlanner(make_cfg(), 1)
     for k in range(21):
         o = p.step(k * 0.1, state(-8, -10), [], {})
