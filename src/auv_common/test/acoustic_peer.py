@@ -1,4 +1,5 @@
-"""One process of the DDS test (test_acoustic_dds.py): ``acoustic_peer.py ROLE SEED COUNT OUT``.
+"""
+One process of the DDS test (test_acoustic_dds.py): ``acoustic_peer.py ROLE SEED COUNT OUT``.
 
 ROLE ``codec``: publishes the COUNT deliveries of ``peer_deliveries(SEED, COUNT)`` as bytes
 from our encoder (``Publisher.publish(bytes)``) on ``/acoustic_test/codec``, and takes
@@ -15,21 +16,21 @@ writes what it received to OUT (JSON) and exits 0; 1 when it did not get them al
 
 import dataclasses
 import json
+from pathlib import Path
 import sys
 import time
-from pathlib import Path
 
 import rclpy
 from rclpy.duration import Duration
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from acoustic_samples import delivery_msg, peer_deliveries  # noqa: E402
+# must follow the sys.path set-up above, so it cannot take its sorted place
+from acoustic_samples import delivery_msg, peer_deliveries  # noqa: E402,I100
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[3] / 'test'))   # project test helpers
-from proc_utils import to_plain  # noqa: E402
-
 from auv_common.core.acoustic import decode_delivery, encode_delivery  # noqa: E402
+from proc_utils import to_plain  # noqa: E402
 
 TIMEOUT = 60.0
 QOS = QoSProfile(depth=1, history=HistoryPolicy.KEEP_ALL, reliability=ReliabilityPolicy.RELIABLE)

@@ -1,4 +1,5 @@
-"""Random acoustic packets and deliveries for the codec tests, and their rclpy twins.
+"""
+Random acoustic packets and deliveries for the codec tests, and their rclpy twins.
 
 Shared by the test modules and by ``acoustic_peer.py`` (the processes of the DDS test), so
 that both sides of a test build the very same values from a seed.  The generated message
@@ -8,8 +9,8 @@ classes are imported only by the functions that need them.
 import math
 import random
 
-from auv_common.core.acoustic import (MODE_SEARCH, MODE_TRACK, NS_PER_S, Delivery, Packet,
-                                      TargetFields)
+from auv_common.core.acoustic import (
+    Delivery, MODE_SEARCH, MODE_TRACK, NS_PER_S, Packet, TargetFields)
 
 I32_MIN, I32_MAX = -2**31, 2**31 - 1
 EXTREME_FLOATS = (0.0, -0.0, 1e-300, 5e-324, -1e308, 1.7976931348623157e308, math.inf,
@@ -30,8 +31,11 @@ def _stamp(rng: random.Random) -> int:
 
 
 def random_target(rng: random.Random, extremes: bool = True) -> TargetFields | None:
-    """None (no estimate) about a quarter of the time; else heading, speed and covariance
-    each unknown about a third of the time."""
+    """
+    Return random target fields, or None (no estimate) about a quarter of the time.
+
+    Else heading, speed and covariance are each unknown about a third of the time.
+    """
     if rng.random() < 0.25:
         return None
     return TargetFields(
@@ -57,7 +61,7 @@ def random_delivery(rng: random.Random, n_packets: int, extremes: bool = True) -
 
 
 def wire_heading(psi: float) -> float:
-    """What a receiver reads for heading psi (as OdomCodec / quat_to_yaw do)."""
+    """Return what a receiver reads for heading psi (as OdomCodec / quat_to_yaw do)."""
     from auv_common.core.codecs import quat_to_yaw, yaw_to_quat
     return quat_to_yaw(*yaw_to_quat(psi))
 
@@ -79,7 +83,7 @@ def _set_time(t, ns: int) -> None:
 
 
 def packet_msg(p: Packet, frame_id: str = 'map'):
-    """The auv_interfaces/msg/AcousticPacket that ``p`` stands for, built field by field."""
+    """Return the auv_interfaces/msg/AcousticPacket that ``p`` stands for, built field by field."""
     from auv_interfaces.msg import AcousticPacket
     m = AcousticPacket()
     _set_time(m.header.stamp, p.stamp_ns)
@@ -115,7 +119,7 @@ def delivery_msg(d: Delivery, frame_id: str = 'map'):
 
 
 def packet_from_msg(m) -> Packet:
-    """A generated AcousticPacket -> :class:`Packet`, field by field (the reference decoder)."""
+    """Decode a generated AcousticPacket into :class:`Packet`, field by field (reference)."""
     from auv_common.core.codecs import quat_to_yaw
     t = m.target
     target = None
@@ -137,7 +141,7 @@ def delivery_from_msg(m) -> Delivery:
 
 
 def peer_deliveries(seed: int, count: int) -> list:
-    """The deliveries the DDS test sends: sizes 0, 1, 30, then random 0..30."""
+    """Return the deliveries the DDS test sends: sizes 0, 1, 30, then random 0..30."""
     rng = random.Random(seed)
     sizes = [0, 1, 30] + [rng.randint(0, 30) for _ in range(count - 3)]
     return [random_delivery(rng, n) for n in sizes[:count]]

@@ -1,19 +1,23 @@
-"""auv_common.core.acoustic round trips and errors, without ROS (see test_acoustic_ros.py
-for the comparison with the generated message classes, bags and DDS)."""
+"""
+auv_common.core.acoustic round trips and errors, without ROS.
+
+See test_acoustic_ros.py for the comparison with the generated message classes, bags and
+DDS.
+"""
 
 import math
+from pathlib import Path
 import random
 import sys
-from pathlib import Path
-
-import pytest
 
 from auv_common.core import acoustic as A
 from auv_common.core.cdr import CdrError, Writer
+import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from acoustic_samples import (as_received, delivery_as_received, random_delivery,  # noqa: E402
-                              random_packet)
+# must follow the sys.path set-up above, so it cannot take its sorted place
+from acoustic_samples import (  # noqa: E402,I100
+    as_received, delivery_as_received, random_delivery, random_packet)
 
 
 def test_every_field_round_trips():
@@ -108,8 +112,8 @@ def test_min_packet_size_is_a_lower_bound():
 
 def test_values_that_do_not_fit_are_refused():
     ok = A.Packet(0, 0, 0, 0, 0, (0.0, 0.0), (0.0,) * 6)
-    for bad in (dict(sender=2**16), dict(sender=-1), dict(mode=256), dict(lead=2**15),
-                dict(slot=-2**15 - 1), dict(stamp_ns=2**31 * 10**9)):
+    for bad in ({'sender': 2**16}, {'sender': -1}, {'mode': 256}, {'lead': 2**15},
+                {'slot': -2**15 - 1}, {'stamp_ns': 2**31 * 10**9}):
         with pytest.raises(ValueError):
             A.encode_packet(A.Packet(**{**ok.__dict__, **bad}))
     with pytest.raises(ValueError, match='receiver'):

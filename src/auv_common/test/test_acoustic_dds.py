@@ -1,6 +1,8 @@
-"""Real DDS between two processes (acoustic_peer.py): our encoder's bytes reach a
-subscriber of the generated AcousticDelivery class with every value, and rclpy's messages
-reach a ``raw=True`` subscriber whose bytes our decoder reads.
+"""
+Real DDS between two processes (acoustic_peer.py): our codec against the generated class.
+
+Our encoder's bytes reach a subscriber of the generated AcousticDelivery class with every
+value, and rclpy's messages reach a ``raw=True`` subscriber whose bytes our decoder reads.
 
 Own ROS domain (conftest's ``unique_domain_id``), discovery on localhost only; both
 processes are stopped and reaped by the ``process_manager`` fixture even when the test
@@ -9,25 +11,26 @@ fails.
 
 import dataclasses
 import json
+from pathlib import Path
 import sys
 import time
-from pathlib import Path
 
 import pytest
 
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
-from acoustic_samples import delivery_as_received, delivery_msg, peer_deliveries  # noqa: E402
+# must follow the sys.path set-up above, so it cannot take its sorted place
+from acoustic_samples import delivery_as_received, delivery_msg, peer_deliveries  # noqa: E402,I100
 
 sys.path.insert(0, str(HERE.parents[2] / 'test'))   # project test helpers
-from proc_utils import process_manager, ros_env, unique_domain_id, to_plain  # noqa: E402,F401
+from proc_utils import process_manager, ros_env, to_plain, unique_domain_id  # noqa: E402,F401
 
 SEED, COUNT = 7, 25
 
 pytestmark = pytest.mark.graph
 
 
-def test_deliveries_over_dds_both_ways(process_manager, tmp_path):
+def test_deliveries_over_dds_both_ways(process_manager, tmp_path):  # noqa: F811
     env = ros_env(unique_domain_id())       # + ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST
     procs = {role: process_manager.start(
         [sys.executable, HERE / 'acoustic_peer.py', role, SEED, COUNT, tmp_path / f'{role}.json'],

@@ -1,5 +1,8 @@
-"""auv_common.core.acoustic against ROS: the generated auv_interfaces classes (rclpy
-serialization), the bag schema (mcap_ros2, rosbags) and the type hashes (tf2_msgs).
+"""
+auv_common.core.acoustic against ROS: generated classes, bag schema and type hashes.
+
+The generated auv_interfaces classes (rclpy serialization), the bag schema (mcap_ros2,
+rosbags) and the type hashes (tf2_msgs).
 
 Byte equality with rclpy is no test (Fast CDR leaves its padding bytes uninitialised):
 our bytes are decoded by rclpy into the generated class and compared with the message
@@ -7,22 +10,21 @@ built field by field, and rclpy's bytes are decoded by ours.
 """
 
 import json
+from pathlib import Path
 import random
 import sys
-from pathlib import Path
-
-import pytest
-from rclpy.serialization import deserialize_message, serialize_message
 
 from auv_common.core import acoustic as A
+from rclpy.serialization import deserialize_message, serialize_message
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from acoustic_samples import (delivery_as_received, delivery_from_msg, delivery_msg,  # noqa: E402
-                              packet_from_msg, packet_msg, random_delivery, random_packet,
-                              as_received)
+# must follow the sys.path set-up above, so it cannot take its sorted place
+from acoustic_samples import (  # noqa: E402,I100
+    as_received, delivery_as_received, delivery_from_msg, delivery_msg, packet_from_msg,
+    packet_msg, random_delivery, random_packet)
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[3] / 'test'))   # project test helpers
-from proc_utils import ros_context, to_plain, unique_domain_id  # noqa: E402
+from proc_utils import ros_context, unique_domain_id  # noqa: E402
 
 DELIVERY = 'auv_interfaces/msg/AcousticDelivery'
 # ROS 2 Jazzy's type hash of tf2_msgs/msg/TFMessage (what every Jazzy system announces)

@@ -1,8 +1,8 @@
 """docs/foxglove/formation_layout.json: valid JSON, every panel placed, every topic real."""
 
 import json
-import re
 from pathlib import Path
+import re
 
 from auv_common.core import topics as T
 

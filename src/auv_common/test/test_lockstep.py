@@ -3,11 +3,10 @@
 import json
 import math
 
-import pytest
-
 from auv_common.core import codecs as C
 from auv_common.core import lockstep as L
 from auv_common.core.barrier import Barrier
+import pytest
 
 DT_NS = 50_000_000
 

@@ -1,4 +1,5 @@
-"""The graph's wire format: stamps, headings and the CDR codecs of the lockstep messages.
+"""
+The graph's wire format: stamps, headings and the CDR codecs of the lockstep messages.
 
 Pure module (struct and math only, no ROS import), shared by every node, the monolithic
 runner (which applies the very same wire encoding, :func:`wire_state`), the recorder's
@@ -15,7 +16,7 @@ quaternion about z from ``psi``, twist (body frame) ``linear = (u, v, 0)``,
 ``angular.z = r``.  The heading read back is ``2 atan2(qz, qw)``, in (-pi, pi] (the
 integrator does not wrap psi; the core only uses it through sin, cos and wrapped
 differences).
-"""
+"""  # noqa: A005 - auv_common.core.codecs, never imported as a top-level module
 
 from __future__ import annotations
 
@@ -102,7 +103,8 @@ def _pad(offset: int, align: int) -> bytes:
 
 
 class OdomCodec:
-    """Serialize / parse nav_msgs/Odometry with fixed frame ids.
+    """
+    Serialize / parse nav_msgs/Odometry with fixed frame ids.
 
     ``encode(ns, pose7, cov36, twist6, tcov36)`` -> bytes; :func:`odom_fields` parses any
     Odometry.
@@ -150,8 +152,12 @@ def _skip_string(buf: bytes, off: int) -> int:
 
 
 def odom_fields(buf: bytes) -> tuple:
-    """Serialized Odometry -> its 85 doubles: pose (7: x y z qx qy qz qw), pose covariance
-    (36), twist (6: linear xyz, angular xyz), twist covariance (36)."""
+    """
+    Decode a serialized Odometry into its 85 doubles.
+
+    Pose (7: x y z qx qy qz qw), pose covariance (36), twist (6: linear xyz, angular xyz),
+    twist covariance (36).
+    """
     off = _skip_string(buf, 12)           # header.frame_id
     off = _skip_string(buf, off)          # child_frame_id
     off += (-(off - 4)) % 8
@@ -159,7 +165,7 @@ def odom_fields(buf: bytes) -> tuple:
 
 
 def raw_odom_state(buf: bytes) -> list:
-    """Serialized Odometry -> ``[u, v, r, X, Y, psi]`` (as :func:`odom_to_state`)."""
+    """Decode a serialized Odometry into ``[u, v, r, X, Y, psi]`` (as :func:`odom_to_state`)."""
     d = odom_fields(buf)
     return [d[43], d[44], d[48], d[0], d[1], quat_to_yaw(d[5], d[6])]
 
@@ -205,7 +211,7 @@ def _double_seq(buf: bytes, off: int) -> tuple:
 
 
 def raw_cmd(buf: bytes) -> tuple[float, float]:
-    """Serialized JointState -> ``(thrust N, rudder rad)`` (effort[0], position[1])."""
+    """Decode a serialized JointState into ``(thrust N, rudder rad)`` (effort[0], position[1])."""
     off = _skip_string(buf, 12)           # header.frame_id
     off += (-(off - 4)) % 4
     (n,) = _U32.unpack_from(buf, off)
@@ -240,7 +246,7 @@ class PoseArrayCodec:
 
 
 def raw_pose_array_xy(buf: bytes) -> list[tuple[float, float]]:
-    """Serialized PoseArray -> ``[(x, y), ...]`` of its poses."""
+    """Decode a serialized PoseArray into ``[(x, y), ...]`` of its poses."""
     off = _skip_string(buf, 12)
     off += (-(off - 4)) % 4
     (n,) = _U32.unpack_from(buf, off)
@@ -265,7 +271,8 @@ _WIRE_ODOM = None
 
 
 def wire_state(x) -> list:
-    """The state ``x`` as a subscriber of ``/auvN/odom`` (or ``/auvN/reference``) gets it.
+    """
+    Return the state ``x`` as a subscriber of ``/auvN/odom`` (or ``/auvN/reference``) gets it.
 
     Encodes and decodes with the nodes' own codec: u, v, r, X, Y are exact; the heading
     becomes ``2 atan2(qz, qw)`` of its quaternion, i.e. wrapped to (-pi, pi] and possibly
@@ -280,8 +287,12 @@ def wire_state(x) -> list:
 
 # ---- sonar contacts (PoseArray in auvN/base_link) ---------------------------------------------
 def contacts_poses(contacts) -> list:
-    """Contacts -> ``[(bx, by, qz, qw), ...]`` for :class:`PoseArrayCodec`: the target's
-    position in the vehicle's FLU frame, orientation = the line of sight about z."""
+    """
+    Turn contacts into ``[(bx, by, qz, qw), ...]`` for :class:`PoseArrayCodec`.
+
+    The target's position in the vehicle's FLU frame, orientation = the line of sight
+    about z.
+    """
     from auv_common.core.frames import contact_to_base_link
     out = []
     for c in contacts:
@@ -292,8 +303,7 @@ def contacts_poses(contacts) -> list:
 
 
 def raw_contacts(buf: bytes, stamp: float) -> list:
-    """Serialized PoseArray -> list of :class:`~auv_common.core.frames.Contact` stamped
-    ``stamp`` (s)."""
+    """Decode a PoseArray into :class:`~auv_common.core.frames.Contact` s at ``stamp``."""
     from auv_common.core.frames import Contact, base_link_to_contact
     out = []
     for bx, by in raw_pose_array_xy(buf):
@@ -304,8 +314,12 @@ def raw_contacts(buf: bytes, stamp: float) -> list:
 
 # ---- /tf (tf2_msgs/TFMessage) ----------------------------------------------------------------
 def encode_tf(ns: int, transforms) -> bytes:
-    """A TFMessage of planar transforms stamped ``ns``: ``transforms`` is a sequence of
-    ``(parent, child, x, y, psi)`` (m, m, rad; z = 0, rotation about z)."""
+    """
+    Return a TFMessage of planar transforms stamped ``ns``.
+
+    ``transforms`` is a sequence of ``(parent, child, x, y, psi)`` (m, m, rad; z = 0,
+    rotation about z).
+    """
     from auv_common.core.cdr import Writer
     w = Writer()
     w.sequence(len(transforms))

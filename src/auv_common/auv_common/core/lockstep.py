@@ -1,4 +1,5 @@
-"""The lockstep core of a graph node: step inbox, input screening, live set (pure, no ROS).
+"""
+The lockstep core of a graph node: step inbox, input screening, live set (pure, no ROS).
 
 Every lockstep node computes step k only when each input stamped for step k has arrived
 (docs/INTERFACES.md, "Step semantics").  This module holds that logic once, for every
@@ -16,9 +17,9 @@ The sim clock's barrier and its down/rejoin policy are in :mod:`auv_common.core.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 import math
 import struct
-from dataclasses import dataclass
 from typing import Any, Callable, Iterable
 
 from auv_common.core.codecs import raw_step
@@ -59,7 +60,8 @@ class RejectInput(ValueError):
 
 @dataclass(frozen=True)
 class Screened:
-    """Result of :func:`screen_message`.
+    """
+    Result of :func:`screen_message`.
 
     ``k`` None: the message is dropped (no usable stamp, or outside the step window);
     ``value`` :data:`REJECTED`: step k is known but the content is not usable;
@@ -125,7 +127,8 @@ def _content(buf: bytes, decode: Callable, frame: str | None,
 
 def screen_message(buf: bytes, decode: Callable, dt_ns: int, k_min: int, k_max: int,
                    frame: str | None = None, numbers: Callable | None = None) -> Screened:
-    """The checks of one serialized input.
+    """
+    Return the checks of one serialized input.
 
     Parameters
     ----------
@@ -142,6 +145,7 @@ def screen_message(buf: bytes, decode: Callable, dt_ns: int, k_min: int, k_max: 
         Expected ``header.frame_id`` ('frame' when different).
     numbers : callable, optional
         ``buf -> floats`` to check for NaN / Inf / absurd values (default: the decoded value).
+
     """
     try:
         k = raw_step(buf, dt_ns)
@@ -169,7 +173,8 @@ class _Input:
 
 
 class StepInbox:
-    """The lockstep inputs of one node, buffered by the step they are stamped with.
+    """
+    The lockstep inputs of one node, buffered by the step they are stamped with.
 
     Each named input holds at most one value per step.  :meth:`put` stores a screened
     value: a good message replaces a :data:`REJECTED` mark, a rejected one never replaces
@@ -215,12 +220,16 @@ class StepInbox:
         return v is not REJECTED or inp.on_reject == 'substitute' or inp.good is not _NOTHING
 
     def ready(self, k: int, names: Iterable[str]) -> bool:
-        """Is step k of every input in ``names`` usable?"""
+        """Return whether step k of every input in ``names`` is usable."""
         return all(self.usable(n, k) for n in names)
 
     def ready_at(self, needs: Iterable[tuple[str, int]]) -> bool:
-        """Is every ``(input, step)`` of ``needs`` usable (inputs of different steps, e.g.
-        own odometry of step k and the peers' packets of step k-1)?"""
+        """
+        Return whether every ``(input, step)`` of ``needs`` is usable.
+
+        The inputs may be of different steps, e.g. own odometry of step k and the peers'
+        packets of step k-1.
+        """
         return all(self.usable(n, k) for n, k in needs)
 
     def missing(self, k: int, names: Iterable[str]) -> list[str]:
@@ -248,7 +257,7 @@ class StepInbox:
             del steps[old]
 
     def steps(self, name: str) -> list[int]:
-        """The buffered steps of ``name`` (sorted)."""
+        """Return the buffered steps of ``name`` (sorted)."""
         return sorted(self._inputs[name].steps)
 
     def buffered(self, name: str | None = None) -> int:
@@ -257,7 +266,7 @@ class StepInbox:
         return sum(len(i.steps) for i in self._inputs.values())
 
     def good(self, name: str) -> Any:
-        """The input's last good value taken (None before any)."""
+        """Return the input's last good value taken (None before any)."""
         g = self._inputs[name].good
         return None if g is _NOTHING else g
 
@@ -277,7 +286,7 @@ def parse_alive(text: str) -> dict[int, list]:
 
 
 def alive_at(hist: dict[int, list], j: int, k: int) -> bool:
-    """Is vehicle j part of the run at step k (its step-k outputs count)?"""
+    """Return whether vehicle j is part of the run at step k (its step-k outputs count)."""
     alive = True
     for k_from, a in hist.get(j, ()):
         if k_from <= k:
