@@ -1,29 +1,31 @@
-"""The message codecs the analysis decodes bags with: the graph's own, in one place.
+"""
+The message codecs the analysis decodes bags with: the graph's own, in one place.
 
 The lockstep topics travel as CDR bytes encoded by small codecs (docs/INTERFACES.md,
 "Topics"); the analysis decodes the recorded bytes with the very same functions the nodes
 use (``auv_common.core``), so there is no second copy of any message layout here.
 
 Pure module (struct and the cores; no ROS).
-"""
+"""  # noqa: A005 - a private module of this package, not the builtin
 
 from __future__ import annotations
 
-# Odometry state, JointState command, stamps
-from auv_common.core.codecs import raw_cmd, raw_odom_state, raw_stamp_ns
-# the acoustic packet /acomms/auvN/state (auv_interfaces/msg/AcousticPacket)
-from auv_common.core.acoustic import MODE_TRACK, decode_packet
-# scenario names given to --scenario
-from auv_common.core.util import find_config
 # std_msgs/String (the latched /auvN/mode), a bag-level helper
 from auv_bag.serialize import raw_string
+# the acoustic packet /acomms/auvN/state (auv_interfaces/msg/AcousticPacket)
+from auv_common.core.acoustic import decode_packet, MODE_TRACK
+# Odometry state, JointState command, stamps
+from auv_common.core.codecs import raw_cmd, raw_odom_state, raw_stamp_ns
+# scenario names given to --scenario
+from auv_common.core.util import find_config
 
 __all__ = ['raw_cmd', 'raw_odom_state', 'raw_stamp_ns', 'decode_packet', 'MODE_TRACK',
            'raw_string', 'raw_target', 'find_config']
 
 
 def raw_target(buf: bytes) -> list:
-    """``/target/odom`` -> ``[X, Y, psi, speed]``: the Odometry state's pose and ``u``.
+    """
+    ``/target/odom`` -> ``[X, Y, psi, speed]``: the Odometry state's pose and ``u``.
 
     target_sim writes the speed as ``twist.linear.x`` (``target_sim.conversions``), which is
     ``u`` of :func:`raw_odom_state`.

@@ -1,4 +1,5 @@
-"""``analyze``: metrics and the chapter-6 figures of a run, from a bag or a runner folder.
+"""
+``analyze``: metrics and the chapter-6 figures of a run, from a bag or a runner folder.
 
 Usage (``auv analyze``, or ``ros2 run auv_analysis analyze``)::
 
@@ -32,14 +33,14 @@ Pure module: imports neither ``rclpy`` nor any ``*_msgs`` package.
 from __future__ import annotations
 
 import argparse
-import json
-import sys
 from dataclasses import dataclass, field
+import json
 from pathlib import Path
+import sys
 
 from auv_analysis.histories import AnalyzeError
-from auv_analysis.inputs import Loaded, classify, load_bag, load_run_folder, one_line
-from auv_analysis.metrics import Histories, compute_metrics, json_default, summary_lines
+from auv_analysis.inputs import classify, load_bag, load_run_folder, Loaded, one_line
+from auv_analysis.metrics import compute_metrics, Histories, json_default, summary_lines
 
 __all__ = ['AnalyzeError', 'Analysis', 'analyze', 'main']
 
@@ -88,7 +89,8 @@ def _write(res: Analysis, out, figures: bool) -> None:
 
 def analyze(path, out=None, scenario: str | None = None, write: bool = True,
             figures: bool = True) -> Analysis:
-    """Load a run, compute its metrics, write ``metrics.json`` and the figures.
+    """
+    Load a run, compute its metrics, write ``metrics.json`` and the figures.
 
     ``path``: runner output folder, rosbag2 folder or ``.mcap`` file; ``out``: output folder
     (default ``PATH/analysis``; ``analysis/`` beside a ``.mcap`` file); ``scenario``: the run
@@ -149,7 +151,7 @@ def _report(res: Analysis, args) -> int:
 
 
 def main(argv=None) -> int:
-    """The ``analyze`` executable (exit 0, or 2 with one line on stderr)."""
+    """Return the ``analyze`` executable (exit 0, or 2 with one line on stderr)."""
     args = build_parser().parse_args(argv)
     try:
         res = analyze(args.path, out=args.out, scenario=args.scenario,

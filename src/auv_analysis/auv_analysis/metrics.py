@@ -1,4 +1,5 @@
-"""Run metrics, computed the same way from a runner result and from a recorded bag.
+"""
+Run metrics, computed the same way from a runner result and from a recorded bag.
 
 Input is a :class:`Histories` record of time-aligned arrays (one row per step). The
 monolithic runner fills it directly; the bag analyser fills it from ``/auvN/odom``,
@@ -18,7 +19,8 @@ STEADY_FRACTION = 0.2     # last 20 % of the run is "steady state"
 
 @dataclass
 class Histories:
-    """Time histories of a run, all aligned on the step times ``t``.
+    """
+    Time histories of a run, all aligned on the step times ``t``.
 
     Attributes
     ----------
@@ -38,6 +40,7 @@ class Histories:
         after a loss).  None: ``track_slots`` by index, valid while every vehicle is up.
     current : (n, 2) or None, ocean current (Vx, Vy) m/s in the map frame applied over
         step k (zeros: still water; None: not recorded).
+
     """
 
     t: np.ndarray
@@ -90,7 +93,8 @@ def settling_time(err: np.ndarray, t: np.ndarray, t_start: float,
 
 
 def target_frame(h: Histories) -> tuple[np.ndarray, np.ndarray]:
-    """Every vehicle's position in the target's frame: ``(along, cross)``, each (n, N), m.
+    """
+    Every vehicle's position in the target's frame: ``(along, cross)``, each (n, N), m.
 
     Origin at the target, x along the target's heading, y to port (the frame of Fig 5.2):
     ``along = (p - p_t) . (cos psi_t, sin psi_t)``, ``cross = (p - p_t) . (-sin psi_t,
@@ -104,7 +108,8 @@ def target_frame(h: Histories) -> tuple[np.ndarray, np.ndarray]:
 
 
 def formation_errors(h: Histories) -> tuple[np.ndarray, np.ndarray]:
-    """Along- and cross-track error of every vehicle from its slot, target frame, (n, N) m.
+    """
+    Along- and cross-track error of every vehicle from its slot, target frame, (n, N) m.
 
     ``e = (along, cross) - (-L + slot_along, slot_cross)``, with the slot each vehicle
     steers to (``h.slot_offset`` where recorded, else ``h.track_slots`` by index).  Only
@@ -132,9 +137,12 @@ def formation_errors(h: Histories) -> tuple[np.ndarray, np.ndarray]:
 
 
 def rudder_sign_flips(rudder: np.ndarray, rudder_max: float) -> int:
-    """Saturated rudder sign flips: how often the rudder, between samples at a limit,
-    goes from one limit to the other (bang-bang chatter counts one per flip; a full turn
-    one way then the other counts one)."""
+    """
+    Count the saturated rudder sign flips.
+
+    How often the rudder, between samples at a limit, goes from one limit to the other
+    (bang-bang chatter counts one per flip; a full turn one way then the other counts one).
+    """
     sat = np.abs(rudder) >= rudder_max - 1e-9
     sgn = np.sign(rudder[sat])
     return int(np.count_nonzero(sgn[1:] != sgn[:-1]))
@@ -154,7 +162,8 @@ def _nan_stat(fn, values: np.ndarray) -> float:
 
 def target_frame_metrics(h: Histories, t: np.ndarray, t_start: float,
                          tol: float = SETTLE_TOL) -> dict:
-    """The formation in the target's frame (:func:`formation_errors`), JSON-ready.
+    """
+    Return the formation in the target's frame (:func:`formation_errors`), JSON-ready.
 
     Per vehicle: its slot, the mean and the largest ``|e|`` of the along and cross errors
     over the steady window (last 20 % after the switch), the final values and the
@@ -204,7 +213,8 @@ def target_frame_metrics(h: Histories, t: np.ndarray, t_start: float,
 
 
 def neighbour_pairs(track_slots: np.ndarray) -> list[tuple[int, int]]:
-    """Pairs of vehicle indices that are neighbours in the line-abreast tracking formation.
+    """
+    Pairs of vehicle indices that are neighbours in the line-abreast tracking formation.
 
     Vehicles are sorted by their cross-track slot offset; consecutive ones are neighbours.
     """
@@ -256,7 +266,8 @@ def _spacing_metrics(h: Histories, pos: np.ndarray, t: np.ndarray, t_start: floa
 
 
 def compute_metrics(h: Histories, links: dict | None = None) -> dict:
-    """Metrics of a run (plain dict, JSON-ready).
+    """
+    Metrics of a run (plain dict, JSON-ready).
 
     Per vehicle: steady-state range error to its reference (eq 6.11), settling time of that
     error after the mode switch, control effort (integral of thrust, N s, and of rudder^2,
@@ -319,10 +330,13 @@ def compute_metrics(h: Histories, links: dict | None = None) -> dict:
 
 
 def current_metrics(h: Histories) -> dict | None:
-    """The water of a run: mean, min and max speed (m/s) and the direction (deg, the water
-    moves toward, counter-clockwise from map x) of the mean of ``h.current``; None for
-    still water or when no current was recorded (then ``compute_metrics`` has no such
-    key)."""
+    """
+    Return the water of a run: mean, min and max speed (m/s) and the mean's direction.
+
+    The direction (deg, the water moves toward, counter-clockwise from map x) is that of the
+    mean of ``h.current``; None for still water or when no current was recorded (then
+    ``compute_metrics`` has no such key).
+    """
     if h.current is None:
         return None
     c = np.asarray(h.current, float)
@@ -337,7 +351,8 @@ def current_metrics(h: Histories) -> dict | None:
 
 
 def alive_spacing_error(h: Histories, alive: np.ndarray) -> np.ndarray:
-    """(n,) m: worst neighbour spacing error among the alive vehicles at each step.
+    """
+    (n,) m: worst neighbour spacing error among the alive vehicles at each step.
 
     With m vehicles up the expected formation is the compact set of the first m track
     slots (``track_slots``; what :func:`formation_planner.formation.reform_slots` assigns,
@@ -374,7 +389,8 @@ def alive_spacing_error(h: Histories, alive: np.ndarray) -> np.ndarray:
 
 def formation_metrics(h: Histories, t: np.ndarray, t_start: float, lead_dev: np.ndarray,
                       alive: np.ndarray, tol: float = SETTLE_TOL) -> dict:
-    """The formation of the vehicles that are up, and how it re-forms after a change.
+    """
+    Return the formation of the vehicles that are up, and how it re-forms after a change.
 
     ``changes``: one entry per step at which the alive set changed (a vehicle went down
     or came back), with ``reform_time_s`` = time from the change until both the lead
@@ -425,7 +441,7 @@ def link_metrics(links: dict) -> dict:
 
 
 def summary_lines(m: dict) -> list[str]:
-    """A short human-readable summary of :func:`compute_metrics` output."""
+    """Return a short human-readable summary of :func:`compute_metrics` output."""
     sw = m['mode_switch_time_s']
     lines = [
         f'vehicles {m["n_vehicles"]}, {m["duration_s"]:.1f} s, mode switch at '

@@ -1,4 +1,5 @@
-"""The figures of thesis chapter 6 (Figs 6.1-6.20) from a run's :class:`Histories`.
+"""
+The figures of thesis chapter 6 (Figs 6.1-6.20) from a run's :class:`Histories`.
 
 One set per run, the same for a monolithic-runner result and a recorded bag:
 
@@ -33,13 +34,12 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Callable, Mapping, Sequence
 
-import numpy as np
+from auv_analysis.metrics import (
+    current_metrics, formation_errors, Histories, neighbour_pairs, SETTLE_TOL)
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
-
-from auv_analysis.metrics import (SETTLE_TOL, Histories, current_metrics, formation_errors,
-                                  neighbour_pairs)
+import numpy as np
 
 __all__ = ['DPI', 'SNAPSHOT_INTERVAL', 'derived', 'figure_xy', 'figure_transition',
            'figure_turn', 'figure_states', 'figure_controls', 'figure_range_error',
@@ -69,7 +69,8 @@ def _color(i: int) -> str:
 # -- derived histories ----------------------------------------------------------------------
 
 def derived(h: Histories) -> dict:
-    """Arrays the figures show, computed as :func:`auv_analysis.metrics.compute_metrics` does.
+    """
+    Arrays the figures show, computed as :func:`auv_analysis.metrics.compute_metrics` does.
 
     Returns
     -------
@@ -79,6 +80,7 @@ def derived(h: Histories) -> dict:
         ``lead_range`` (n,) m: distance from the lead (``h.lead``) to the target;
         ``spacing`` {(a, b): (n,) m}: distance between neighbouring tracking vehicles
         (:func:`auv_analysis.metrics.neighbour_pairs` of ``h.track_slots``).
+
     """
     pos = h.x[:, :, 3:5]
     range_error = np.linalg.norm(pos - h.x_ref[:, :, 3:5], axis=2)
@@ -102,7 +104,8 @@ def _switch_time(h: Histories, metrics: Mapping | None) -> float | None:
 
 
 def target_turns(h: Histories, rate_min: float = TURN_RATE_MIN) -> list[tuple[float, float]]:
-    """Intervals ``(t_start, t_end)`` (s) in which the target heading rate exceeds ``rate_min``.
+    """
+    Intervals ``(t_start, t_end)`` (s) in which the target heading rate exceeds ``rate_min``.
 
     Parameters
     ----------
@@ -110,6 +113,7 @@ def target_turns(h: Histories, rate_min: float = TURN_RATE_MIN) -> list[tuple[fl
         ``h.target[:, 2]`` is the target heading (rad).
     rate_min : float
         Turn-rate threshold (rad/s).
+
     """
     t = np.asarray(h.t, float)
     if len(t) < 2:
@@ -192,7 +196,7 @@ def _draw_snapshot(ax: Axes, h: Histories, k: int, color: str, lw: float, ms: fl
 
 
 def _xy_limits(h: Histories, window: tuple[float, float] | None) -> tuple[tuple, tuple]:
-    """x and y limits (m) that hold every track (in ``window``) with a margin."""
+    """Return the x and y limits (m) that hold every track (in ``window``) with a margin."""
     t = np.asarray(h.t, float)
     sel = np.ones(len(t), bool) if window is None else (t >= window[0]) & (t <= window[1])
     pts = np.concatenate([h.x[sel, :, 3:5].reshape(-1, 2), h.target[sel, 0:2]])
@@ -282,7 +286,8 @@ def _draw_xy(fig: Figure, h: Histories, t_switch: float | None, interval: float,
 
 def figure_xy(h: Histories, metrics: Mapping | None = None, title: str = '',
               interval: float = SNAPSHOT_INTERVAL) -> Figure:
-    """XY plot (Figs 6.1, 6.8, 6.14): target and vehicle tracks, formation every ``interval``.
+    """
+    XY plot (Figs 6.1, 6.8, 6.14): target and vehicle tracks, formation every ``interval``.
 
     Markers at the same instant are joined by a line in formation order; the formation at
     the mode-switch instant is drawn in red; a dotted line joins the lead to the target
@@ -308,7 +313,8 @@ def _zoom_figure(h: Histories, metrics: Mapping | None, title: str, subtitle: st
 def figure_transition(h: Histories, metrics: Mapping | None = None, title: str = '',
                       before: float = ZOOM_BEFORE, after: float = ZOOM_AFTER,
                       interval: float = ZOOM_INTERVAL) -> Figure:
-    """Zoom on the search-to-track transition (Fig 6.2).
+    """
+    Zoom on the search-to-track transition (Fig 6.2).
 
     Window ``[t_switch - before, t_switch + after]``; the first ``before + after`` seconds
     when the group never switches.
@@ -351,7 +357,8 @@ def _legend_below(fig: Figure, axes: Sequence[Axes], ncol: int) -> None:
 
 
 def figure_states(h: Histories, metrics: Mapping | None = None, title: str = '') -> Figure:
-    """Vehicle states vs time (Figs 6.3, 6.9, 6.16): u, v (m/s), r (deg/s), psi (deg).
+    """
+    Vehicle states vs time (Figs 6.3, 6.9, 6.16): u, v (m/s), r (deg/s), psi (deg).
 
     psi is unwrapped (continuous through +-180 deg); the target's speed and heading are
     drawn dashed for reference.
@@ -416,7 +423,8 @@ def _error_axes_pair(fig: Figure) -> tuple[Axes, Axes]:
 
 def _zoom_ylim(ax: Axes, values: Sequence[np.ndarray], t: np.ndarray, t_from: float,
                refs: Sequence[float] = (), floor: float | None = None) -> None:
-    """y-limits covering ``values`` (and the reference lines) for ``t >= t_from``.
+    """
+    y-limits covering ``values`` (and the reference lines) for ``t >= t_from``.
 
     ``floor``: lowest y-limit allowed (e.g. 0 for a distance).
     """
@@ -524,7 +532,8 @@ def figure_spacing(h: Histories, metrics: Mapping | None = None, title: str = ''
 
 def figure_formation_errors(h: Histories, metrics: Mapping | None = None,
                             title: str = '') -> Figure:
-    """Along- and cross-track error of every vehicle from its slot, target frame.
+    """
+    Along- and cross-track error of every vehicle from its slot, target frame.
 
     :func:`auv_analysis.metrics.formation_errors`: the frame has x along the target's
     heading and y to port; the lead's slot is L behind the target on its track, a wing's
@@ -579,7 +588,8 @@ FIGURES: list[tuple[str, Callable[..., Figure | None]]] = [
 
 def build_figures(h: Histories, metrics: Mapping | None = None,
                   title: str = '') -> dict[str, Figure]:
-    """Every figure of the chapter-6 set, by file stem (``xy_turn`` only if the target turns).
+    """
+    Every figure of the chapter-6 set, by file stem (``xy_turn`` only if the target turns).
 
     Parameters
     ----------
@@ -589,6 +599,7 @@ def build_figures(h: Histories, metrics: Mapping | None = None,
         :func:`auv_analysis.metrics.compute_metrics` output (mode-switch time, steady values).
     title : str
         Prefix of every figure title, e.g. the scenario name.
+
     """
     if len(h.t) < 2:
         raise ValueError(f'histories: expected at least 2 steps to plot, found {len(h.t)}')
@@ -601,12 +612,14 @@ def build_figures(h: Histories, metrics: Mapping | None = None,
 
 
 def write_figures(h: Histories, metrics: Mapping | None, out_dir, title: str = '') -> list[Path]:
-    """Write the chapter-6 figure set as PNGs (``DPI`` dpi) into ``out_dir``.
+    """
+    Write the chapter-6 figure set as PNGs (``DPI`` dpi) into ``out_dir``.
 
     Returns
     -------
     list of Path
         The files written, in the order of :data:`FIGURES`.
+
     """
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
@@ -622,7 +635,8 @@ def write_figures(h: Histories, metrics: Mapping | None, out_dir, title: str = '
 
 def table41_figure(runs: Mapping[str, Histories], title: str = 'Table 4.1',
                    vehicle: int = 0) -> Figure:
-    """Compare LQ weightings on one vehicle's runs, as Figs 4.3-4.8 do.
+    """
+    Compare LQ weightings on one vehicle's runs, as Figs 4.3-4.8 do.
 
     Panels: X and Y error from the reference (m, Figs 4.3-4.4), deviation of the range to
     the target from L (m, Fig 4.5), heading error (deg, Fig 4.6), thrust (N, Fig 4.7) and
@@ -632,8 +646,11 @@ def table41_figure(runs: Mapping[str, Histories], title: str = 'Table 4.1',
     ----------
     runs : mapping of label -> Histories
         e.g. ``{'trial 1': h1, ..., 'trial 5': h5}``.
+    title : str
+        The figure's title.
     vehicle : int
         Index of the vehicle to compare.
+
     """
     if not runs:
         raise ValueError('table41_figure: expected at least one run, found none')

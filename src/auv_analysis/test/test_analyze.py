@@ -2,22 +2,21 @@
 
 import json
 import os
+from pathlib import Path
 import struct
 import subprocess
 import sys
-from pathlib import Path
-
-import numpy as np
-import pytest
-from numpy.testing import assert_allclose
 
 from auv_analysis import analyze, histories
 from auv_analysis.metrics import compute_metrics
 from auv_bringup import runner       # the reference histories (test only: bringup is above)
 from auv_bringup.scenario import load_scenario
-from auv_common.core.codecs import CmdCodec, OdomCodec, encode_clock
+from auv_common.core.codecs import CmdCodec, encode_clock, OdomCodec
 from formation_planner.conversions import PacketCodec
 from formation_planner.planner import PeerMessage
+import numpy as np
+from numpy.testing import assert_allclose
+import pytest
 from target_sim.conversions import encode_target_odom
 
 DURATION = 40.0
@@ -82,7 +81,8 @@ def _cmd(t, tau):
 
 
 def messages_of(h, dt, skip=(), packets=False):
-    """The graph's topics for a runner result, in lockstep order (CDR bytes).
+    """
+    Return the graph's topics for a runner result, in lockstep order (CDR bytes).
 
     Step k: /clock t_k, /target/odom, every /auvN/odom, the /auvN/mode changes, every
     /auvN/reference, every /auvN/cmd, and with ``packets`` every /acomms/auvN/state.
@@ -129,7 +129,7 @@ def test_the_graphs_codecs_decode_the_recorded_bytes():
 # -- histories from messages ----------------------------------------------------------------
 
 def _kw(h, dt):
-    return dict(dt=dt, L=h.L, W=h.W, track_slots=h.track_slots)
+    return {'dt': dt, 'L': h.L, 'W': h.W, 'track_slots': h.track_slots}
 
 
 def test_messages_rebuild_the_runner_histories(result):
@@ -312,7 +312,7 @@ def test_installed_executable(run_folder, tmp_path):
 
 
 def test_plots_and_analyze_import_no_ros():
-    """Both modules are pure (docs/INTERFACES.md: functional core): no rclpy, *_msgs or rosidl on import."""
+    """Both modules are pure (docs/INTERFACES.md: functional core): no rclpy, *_msgs, rosidl."""
     probe = ('import sys, auv_analysis.plots, auv_analysis.analyze\n'
              'top = {m.split(".")[0] for m in sys.modules}\n'
              'print(sorted(t for t in top if t == "rclpy" or t.endswith("_msgs")'

@@ -1,4 +1,5 @@
-"""``analyze`` on a real MCAP bag: the metrics of the bag equal the runner's metrics.
+"""
+``analyze`` on a real MCAP bag: the metrics of the bag equal the runner's metrics.
 
 The bag is written by the team's writer (``auv_bag.writer.BagWriter``) from a runner
 run: every topic the node graph publishes for the analysis, as real ROS 2 messages
@@ -18,20 +19,19 @@ import os
 import subprocess
 import sys
 
-import numpy as np
-import pytest
-from numpy.testing import assert_allclose
-
 from auv_analysis import analyze, inputs
 from auv_analysis.metrics import compute_metrics
 from auv_bag.writer import BagWriter
 from auv_bringup import runner       # the reference histories (test only: bringup is above)
 from auv_bringup.graph_params import build_configs, run_description
 from auv_bringup.scenario import load_scenario
+import numpy as np
+from numpy.testing import assert_allclose
+import pytest
 
 pytest.importorskip('nav_msgs.msg')
 
-from builtin_interfaces.msg import Time  # noqa: E402
+from builtin_interfaces.msg import Time  # noqa: E402,I100
 from nav_msgs.msg import Odometry  # noqa: E402
 from rosgraph_msgs.msg import Clock  # noqa: E402
 from sensor_msgs.msg import JointState  # noqa: E402
@@ -72,7 +72,8 @@ def _cmd(t: float, tau) -> JointState:
 
 
 def graph_messages(h, dt):
-    """(topic, log_time_ns, msg) of a run as the lockstep graph publishes them.
+    """
+    (topic, log_time_ns, msg) of a run as the lockstep graph publishes them.
 
     Step k: /clock t_k, /target/odom, /auvN/odom, the /auvN/mode changes (latched, on
     change), /auvN/reference, /auvN/cmd; log time = sim time of the step.
@@ -98,7 +99,8 @@ def graph_messages(h, dt):
 
 
 def _write_bag(path, messages, attachments=()):
-    """Write ``messages`` into a rosbag2 folder with the team's BagWriter; return its path.
+    """
+    Write ``messages`` into a rosbag2 folder with the team's BagWriter; return its path.
 
     API used (auv_bag.writer): ``BagWriter(path)`` as a context manager that finishes
     the file on exit; ``.write(topic, msg, log_time_ns)`` (the type is the message's
@@ -120,7 +122,7 @@ def run():
 
 @pytest.fixture(scope='module')
 def bag_dir(run, tmp_path_factory):
-    """A bag as the launcher records it: the run description attached as run.json."""
+    """Return a bag as the launcher records it: the run description attached as run.json."""
     sc, r = run
     path = tmp_path_factory.mktemp('bags') / 'scenario1_bag'
     described = json.dumps(run_description(sc, build_configs(sc), 'lockstep'))
@@ -131,7 +133,7 @@ def bag_dir(run, tmp_path_factory):
 
 @pytest.fixture(scope='module')
 def old_bag_dir(run, tmp_path_factory):
-    """A bag recorded before run.json: only the scenario file is attached."""
+    """Return a bag recorded before run.json: only the scenario file is attached."""
     sc, r = run
     path = tmp_path_factory.mktemp('bags') / 'old_bag'
     return _write_bag(path, graph_messages(r.histories, sc.dt),

@@ -1,16 +1,15 @@
 """The chapter-6 figure set (auv_analysis.plots): every figure built, labelled, saved."""
 
-import matplotlib
-import matplotlib.image as mpimg
-import numpy as np
-import pytest
-from matplotlib.figure import Figure
-from numpy.testing import assert_allclose
-
 from auv_analysis import plots
 from auv_analysis.metrics import compute_metrics
 from auv_bringup import runner       # the reference histories (test only: bringup is above)
 from auv_bringup.scenario import load_scenario
+import matplotlib
+from matplotlib.figure import Figure
+import matplotlib.image as mpimg
+import numpy as np
+from numpy.testing import assert_allclose
+import pytest
 
 matplotlib.use('Agg')
 

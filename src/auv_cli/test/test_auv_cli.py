@@ -2,12 +2,11 @@
 
 import importlib
 import os
-import subprocess
 from pathlib import Path
-
-import pytest
+import subprocess
 
 from auv_cli import main as cli
+import pytest
 
 WS = Path(os.environ.get('AUV_WS', Path(__file__).resolve().parents[3]))
 
