@@ -1,4 +1,5 @@
-"""Where the formation sits in the target's frame (runner): scenarios 1-3, as the thesis puts it.
+"""
+Where the formation sits in the target's frame (runner): scenarios 1-3, as the thesis puts it.
 
 The lead ends L behind the target *on its track* (eq 8.3: its heading is its line of sight),
 the wings abreast at +-W; the steady errors are the seed law's structural lag and nothing
@@ -9,15 +10,14 @@ drag 1.62 Vt^2; a wing, anchored on the lead's actual position, lags twice that.
 
 import math
 
-import numpy as np
-from numpy.testing import assert_allclose
-import pytest
-
-from auv_analysis.metrics import (Histories, compute_metrics, formation_errors,
-                                  rudder_sign_flips, target_frame)
+from auv_analysis.metrics import (
+    compute_metrics, formation_errors, Histories, rudder_sign_flips, target_frame)
 from auv_bringup import runner
 from auv_bringup.scenario import load_scenario
 from auv_lq_controller.lq import PRINTED_K
+import numpy as np
+from numpy.testing import assert_allclose
+import pytest
 
 L, W, VT = 15.0, 10.0, 1.5
 FINAL_HEADING = {'scenario1': 60.0, 'scenario2': 90.0, 'scenario3': 0.0}
@@ -30,7 +30,7 @@ def run(request):
 
 
 def lag(heading_deg: float) -> float:
-    """Seed-law steady along-track lag (m) of the printed gain on a track of this heading."""
+    """Return the seed-law steady along-track lag in m of the printed gain on this heading."""
     h = math.radians(heading_deg)
     k = PRINTED_K[0][3] * math.cos(h) + PRINTED_K[0][4] * math.sin(h)
     return 1.62 * VT ** 2 / (k + 5.0)
@@ -60,8 +60,12 @@ def test_wings_sit_abreast_at_W(run):
 
 
 def test_no_bang_bang_rudder_in_the_default_runs(run):
-    """At 20 Hz (the scenarios' dt) the printed gain's rudder does not chatter between the
-    limits; at 10 Hz it flips 40-130 times per vehicle (deviation 16)."""
+    """
+    At 20 Hz (the scenarios' dt) the printed gain's rudder does not chatter.
+
+    It does not flip between the limits; at 10 Hz it flips 40-130 times per vehicle
+    (deviation 16).
+    """
     name, r, m = run
     flips = [v['rudder_sat_flips'] for v in m['vehicles']]
     assert max(flips) <= 3, flips
@@ -71,9 +75,12 @@ def test_no_bang_bang_rudder_in_the_default_runs(run):
 
 
 def test_seed_law_sprints_as_the_thesis_clamp_allows(run):
-    """The seed law's thrust clamp (19.845 N) holds sqrt(19.845 / 1.62) = 3.50 m/s, above
-    Table 2.1's U_max = 2.88 m/s: kept as printed (deviation 22), the planner's reference
-    never exceeds U_max."""
+    """
+    The seed law's thrust clamp (19.845 N) holds sqrt(19.845 / 1.62) = 3.50 m/s.
+
+    That is above Table 2.1's U_max = 2.88 m/s: kept as printed (deviation 22), the
+    planner's reference never exceeds U_max.
+    """
     _, r, m = run
     assert max(v['max_speed_mps'] for v in m['vehicles']) <= math.sqrt(19.845 / 1.62) + 1e-6
     assert np.all(r.histories.x_ref[:, :, 0] <= 2.88 + 1e-12)
@@ -129,8 +136,12 @@ def _crafted(lead_cross: float, wing_along: float) -> Histories:
 
 
 def test_target_frame_shows_a_lead_off_the_track_that_range_hides():
-    """A lead 4.2 m to the side of the target's track at range L has no range error, but a
-    cross-track offset of 4.2 m (what the review found in scenario 1 before the fix)."""
+    """
+    A lead 4.2 m to the side of the target's track at range L has no range error.
+
+    But it has a cross-track offset of 4.2 m (what the review found in scenario 1 before
+    the fix).
+    """
     side = 4.2
     along_needed = -math.sqrt(L ** 2 - side ** 2)        # range exactly L
     hh = _crafted(side, 0.0)

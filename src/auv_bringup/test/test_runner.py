@@ -2,12 +2,11 @@
 
 import json
 
-import numpy as np
-import pytest
-
 from auv_analysis.metrics import compute_metrics
 from auv_bringup import runner
 from auv_bringup.scenario import load_scenario
+import numpy as np
+import pytest
 
 TOL = 0.5   # m: spacing within 0.5 m of W, lead range within 0.5 m of L
 

@@ -1,15 +1,15 @@
-"""Runner with acoustic links and vehicle losses (issue 5): the formation keeps tracking.
+"""
+Runner with acoustic links and vehicle losses (issue 5): the formation keeps tracking.
 
 Every run is scenario 1 (150 s, ~0.3-0.5 s each).  Bounds: TOL = 0.5 m, as the perfect-link
 runner tests (spacing within 0.5 m of W, lead range within 0.5 m of L).
 """
 
-import numpy as np
-import pytest
-
 from auv_analysis.metrics import compute_metrics
 from auv_bringup import runner
 from auv_bringup.scenario import load_scenario
+import numpy as np
+import pytest
 
 TOL = 0.5
 L, W = 15.0, 10.0
@@ -194,7 +194,7 @@ def test_sparse_detections_coast_and_report_uncertainty():
     drops = k[1:][ok & (std[1:] < std[:-1] - 1e-12)]
     assert len(drops) > 10
     # it shrinks only at a ping (own contact) or the step after (a peer's relayed contact)
-    assert set(int(d) % 20 for d in drops) <= {0, 1}
+    assert {int(d) % 20 for d in drops} <= {0, 1}
     # between pings it grows: coasting at constant velocity with process noise
     grow = ok & (k[1:] % 20 > 1)
     assert np.all(std[1:][grow] >= std[:-1][grow])

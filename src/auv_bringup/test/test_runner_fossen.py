@@ -1,6 +1,9 @@
-"""Scenarios 1-3 on the fossen plant (monolithic runner), in still water and in a 0.3 m/s
-current across the target's (final) track: the formation switches to track and sits on
-the target's track at L and +-W, in the target's frame (README "A REMUS 100 in a current").
+"""
+Scenarios 1-3 on the fossen plant (monolithic runner), in still water and in a current.
+
+In still water and in a 0.3 m/s current across the target's (final) track, the formation
+switches to track and sits on the target's track at L and +-W, in the target's frame
+(README "A REMUS 100 in a current").
 
 The bounds are those of the README table with a margin; ILOS is what holds the formation
 in the current (the look-ahead law alone leaves a standing offset), and the thesis's
@@ -9,13 +12,12 @@ controller on this plant fails -- cleanly.
 
 import math
 
-import numpy as np
-import pytest
-
-from auv_bringup import runner
 from auv_analysis.inputs import load_run_folder
 from auv_analysis.metrics import compute_metrics
+from auv_bringup import runner
 from auv_bringup.scenario import _merge, cli_overrides, load_scenario
+import numpy as np
+import pytest
 
 L, W = 15.0, 10.0
 # across the target's final track (60, 90, 0 deg), the water moving to its port side
@@ -82,9 +84,13 @@ def test_the_current_is_recorded(run, tmp_path):
 
 
 def test_without_ilos_a_cross_current_leaves_a_standing_offset():
-    """Scenario 1, 0.3 m/s across the track toward its starboard side (-30 deg): with the
-    look-ahead law alone (no integral) the formation sits 0.4-0.5 m beside its slots (the
-    LQ gain's own crab compensation, K_psi / K_v ~ u, is not exact); ILOS: under 3 cm."""
+    """
+    Scenario 1, 0.3 m/s across the track toward its starboard side (-30 deg).
+
+    With the look-ahead law alone (no integral) the formation sits 0.4-0.5 m beside its
+    slots (the LQ gain's own crab compensation, K_psi / K_v ~ u, is not exact); ILOS:
+    under 3 cm.
+    """
     worst = {}
     for law in ('lookahead', 'ilos'):
         over = _merge(cli_overrides(plant='fossen', current='0.3,-30'),
@@ -95,9 +101,12 @@ def test_without_ilos_a_cross_current_leaves_a_standing_offset():
 
 
 def test_the_thesis_controller_fails_on_the_fossen_plant_and_the_run_ends_cleanly():
-    """The printed gain with the seed law (and the thesis's guidance) on the fossen plant:
-    positive rudder turns the other way, the heading loop is positive feedback; the rudder
-    sits at its limit and the formation never forms -- but the run completes."""
+    """
+    The printed gain with the seed law (and the thesis's guidance) on the fossen plant.
+
+    Positive rudder turns the other way, the heading loop is positive feedback; the rudder
+    sits at its limit and the formation never forms -- but the run completes.
+    """
     base = load_scenario('scenario1', duration=60.0).data
     over = {'vehicle': {'profile': 'fossen'}, 'controller': dict(base['controller']),
             'formation': {k: base['formation'][k] for k in ('lookahead', 'guidance')}}
@@ -109,8 +118,12 @@ def test_the_thesis_controller_fails_on_the_fossen_plant_and_the_run_ends_cleanl
 
 
 def test_still_water_runs_are_todays_runs():
-    """A scenario with an explicit still current (speed 0, any direction) and the same
-    scenario without a current section give the same histories, bit for bit."""
+    """
+    A still current (speed 0, any direction) gives the histories of no current section.
+
+    A scenario with an explicit still current and the same scenario without a current
+    section give the same histories, bit for bit.
+    """
     base = runner.run(load_scenario('scenario1', duration=20.0)).histories
     still = runner.run(load_scenario('scenario1', duration=20.0, overrides=cli_overrides(
         current='0,45'))).histories
