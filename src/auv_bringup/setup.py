@@ -15,6 +15,8 @@ setup(
         ('share/' + package_name + '/launch', sorted(glob.glob('launch/*.launch.py'))),
             ],
     install_requires=['setuptools'],
+    extras_require={'test': ['pytest']},
+    tests_require=['pytest'],
     zip_safe=True,
     maintainer='AUV formation team',
     maintainer_email='auv-formation@example.com',

@@ -14,6 +14,8 @@ setup(
         ('share/' + package_name + '/config', sorted(glob.glob('config/*.yaml'))),
     ],
     install_requires=['setuptools'],
+    extras_require={'test': ['pytest']},
+    tests_require=['pytest'],
     zip_safe=True,
     maintainer='AUV formation team',
     maintainer_email='auv-formation@example.com',

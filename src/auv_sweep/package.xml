@@ -25,6 +25,8 @@
   <exec_depend>auv_bag</exec_depend>
   <exec_depend>auv_common</exec_depend>
 
+  <test_depend>ament_flake8</test_depend>
+  <test_depend>ament_pep257</test_depend>
   <test_depend>python3-pytest</test_depend>
 
   <export>

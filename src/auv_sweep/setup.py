@@ -16,6 +16,8 @@ setup(
          sorted(glob.glob('config/sweeps/conditions/*.yaml'))),
     ],
     install_requires=['setuptools'],
+    extras_require={'test': ['pytest']},
+    tests_require=['pytest'],
     zip_safe=True,
     maintainer='AUV formation team',
     maintainer_email='auv-formation@example.com',

@@ -1,5 +1,3 @@
-import glob
-
 from setuptools import find_packages, setup
 
 package_name = 'formation_planner'
@@ -13,6 +11,8 @@ setup(
         ('share/' + package_name, ['package.xml']),
     ],
     install_requires=['setuptools'],
+    extras_require={'test': ['pytest']},
+    tests_require=['pytest'],
     zip_safe=True,
     maintainer='AUV formation team',
     maintainer_email='auv-formation@example.com',
