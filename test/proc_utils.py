@@ -48,6 +48,20 @@ def unique_domain_id() -> int:
     return session_unique_domain_id()
 
 
+def launcher_domain() -> tuple[int, tuple]:
+    """A fresh domain id for a launcher run and the ``pass_fds`` that hand it the claim.
+
+    The launcher refuses a ``--domain-id`` claimed by another process; this pytest process
+    holds the id (conftest), so the launcher gets the claim's descriptor with it.
+    """
+    dom = unique_domain_id()
+    try:
+        from conftest import claim_fd
+    except ImportError:          # an unclaimed id: the launcher claims it itself
+        return dom, ()
+    return dom, (claim_fd(dom),)
+
+
 def ros_env(domain_id=None, **extra) -> dict:
     """``os.environ`` plus ``ROS_DOMAIN_ID`` and ``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST``.
 
@@ -96,8 +110,12 @@ class ManagedProcess(subprocess.Popen):
                 f'{self.stdout_text()[-3000:]}\n--- stderr\n{self.stderr_text()[-3000:]}')
 
 
-def start_process(cmd, env=None, log_dir=None, name=None, cwd=None) -> ManagedProcess:
-    """Start ``cmd`` (list) in its own session with output captured to files in ``log_dir``."""
+def start_process(cmd, env=None, log_dir=None, name=None, cwd=None,
+                  pass_fds=()) -> ManagedProcess:
+    """Start ``cmd`` (list) in its own session with output captured to files in ``log_dir``.
+
+    ``pass_fds``: descriptors the process inherits (a domain claim, ``conftest.claim_fd``).
+    """
     cmd = [str(c) for c in cmd]
     name = name or f'{Path(cmd[0]).name}-{next(_counter)}'
     log_dir = Path(log_dir) if log_dir is not None else Path.cwd()
@@ -106,7 +124,7 @@ def start_process(cmd, env=None, log_dir=None, name=None, cwd=None) -> ManagedPr
     with open(out_path, 'wb') as out, open(err_path, 'wb') as err:
         proc = ManagedProcess(cmd, env=env if env is not None else ros_env(), cwd=cwd,
                               stdin=subprocess.DEVNULL, stdout=out, stderr=err,
-                              start_new_session=True)
+                              start_new_session=True, pass_fds=tuple(pass_fds))
     proc.name, proc.stdout_path, proc.stderr_path = name, out_path, err_path
     return proc
 

@@ -46,3 +46,23 @@ def test_the_lock_files_are_conftests():
     mine = conftest.unique_domain_id()               # held by this pytest process
     assert domains.lock_dir() == __import__('pathlib').Path(conftest._LOCK_DIR)
     assert domains.try_claim(mine) is None
+
+
+INHERITED = ('import os, sys; from auv_common.core import domains; '
+             'c = domains.inherited_claim(int(sys.argv[1])); '
+             'print("inherited" if c else "none", os.getpid())')
+
+
+def test_a_child_finds_the_claim_it_was_handed_and_the_holder_is_named():
+    claim = domains.claim_domain()
+    try:
+        def child(fds):
+            return subprocess.run([sys.executable, '-c', INHERITED, str(claim.id)],
+                                  capture_output=True, text=True, timeout=60, check=True,
+                                  pass_fds=fds).stdout.split()[0]
+        assert child((claim.fd,)) == 'inherited'
+        assert child(()) == 'none'                       # no descriptor: not its claim
+        assert domains.holder_pids(claim.id) == [__import__('os').getpid()]
+    finally:
+        claim.release()
+    assert domains.holder_pids(claim.id) == []

@@ -1,4 +1,5 @@
-"""ROS domain ids claimed with lock files, so that concurrent graph runs never share one.
+"""
+ROS domain ids claimed with lock files, so that concurrent graph runs never share one.
 
 The same mechanism as the test session's (``conftest.py``): a domain id ``D`` is held by
 whoever holds an exclusive ``flock`` on ``<tmp>/auv-ros-domains/D.lock``.  The lock lives
@@ -11,21 +12,25 @@ Usage::
 
     with claim_domain() as dom:                # 101..231, the range of graph runs
         subprocess.run([... '--domain-id', str(dom.id)], pass_fds=(dom.fd,))
+
+A child that was handed a claim finds it with :func:`inherited_claim` (the launcher does:
+``--domain-id D`` is refused when D is claimed, unless the claim is its own by
+inheritance); :func:`holder_pids` names who holds an id (from ``/proc/locks``).
 """
 
 from __future__ import annotations
 
 import fcntl
 import os
-import tempfile
 from pathlib import Path
+import tempfile
 
 # Fast DDS accepts 0..232; conftest.py gives pytest sessions 1..100 and graph runs 101..231
 GRAPH_RANGE = (101, 131)
 
 
 def lock_dir() -> Path:
-    """The folder of the lock files (shared with conftest.py's claims)."""
+    """Return the folder of the lock files (shared with conftest.py's claims)."""
     return Path(tempfile.gettempdir()) / 'auv-ros-domains'
 
 
@@ -53,9 +58,8 @@ class DomainClaim:
 
 def try_claim(domain_id: int) -> DomainClaim | None:
     """Claim one id; None when another open lock (any process, this one too) holds it."""
-    d = lock_dir()
-    d.mkdir(parents=True, exist_ok=True)
-    fd = os.open(d / f'{int(domain_id)}.lock', os.O_CREAT | os.O_RDWR, 0o666)
+    lock_dir().mkdir(parents=True, exist_ok=True)
+    fd = os.open(_lock_file(domain_id), os.O_CREAT | os.O_RDWR, 0o666)
     try:
         fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
     except OSError:
@@ -64,9 +68,67 @@ def try_claim(domain_id: int) -> DomainClaim | None:
     return DomainClaim(int(domain_id), fd)
 
 
+def _lock_file(domain_id: int) -> Path:
+    return lock_dir() / f'{int(domain_id)}.lock'
+
+
+def inherited_claim(domain_id: int) -> DomainClaim | None:
+    """
+    Return the claim on ``domain_id`` that this process inherited, or None.
+
+    An open descriptor of this process that refers to the id's lock file and holds (or
+    can take) its lock: a parent claimed the id and passed the descriptor on
+    (``pass_fds``).  Linux (``/proc/self/fd``); None elsewhere.
+    """
+    try:
+        st = os.stat(_lock_file(domain_id))
+        fds = [int(name) for name in os.listdir('/proc/self/fd')]
+    except OSError:
+        return None
+    for fd in fds:
+        try:
+            fst = os.fstat(fd)
+        except OSError:
+            continue
+        if (fst.st_dev, fst.st_ino) != (st.st_dev, st.st_ino):
+            continue
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)   # ours already: a no-op
+        except OSError:
+            continue
+        return DomainClaim(int(domain_id), fd)
+    return None
+
+
+def holder_pids(domain_id: int) -> list[int]:
+    """
+    Pids that took the flock of ``domain_id`` (``/proc/locks``; [] when unknown).
+
+    The pid is the process that called ``flock``; a claim handed to children stays
+    listed under that pid even after it exited.
+    """
+    try:
+        st = os.stat(_lock_file(domain_id))
+        text = Path('/proc/locks').read_text()
+    except OSError:
+        return []
+    want = f'{os.major(st.st_dev):02x}:{os.minor(st.st_dev):02x}:{st.st_ino}'
+    pids = []
+    for line in text.splitlines():
+        parts = line.split()
+        # '1: FLOCK  ADVISORY  WRITE 4242 00:2e:123456 0 EOF' (blocked waiters: '->')
+        if len(parts) >= 6 and parts[1] == 'FLOCK' and parts[5] == want:
+            try:
+                pids.append(int(parts[4]))
+            except ValueError:
+                continue
+    return sorted(set(pids))
+
+
 def claim_domain(lo: int = GRAPH_RANGE[0], n: int = GRAPH_RANGE[1],
                  start: int | None = None) -> DomainClaim:
-    """The first free id of ``lo .. lo+n-1``, searching from ``lo + start % n``.
+    """
+    Claim the first free id of ``lo .. lo+n-1``, searching from ``lo + start % n``.
 
     ``start`` None: from a per-process offset (the pid), so that concurrent claimers
     rarely probe the same files first.
@@ -75,6 +137,7 @@ def claim_domain(lo: int = GRAPH_RANGE[0], n: int = GRAPH_RANGE[1],
     ------
     RuntimeError
         Every id of the range is held (naming the range and the lock folder).
+
     """
     if start is None:
         start = os.getpid() * 7
