@@ -112,7 +112,7 @@ CLOCK_SPECS = [
     ParamSpec('progress_period', 2.0, 'wall time between progress lines on stdout', 's',
               min=0.05),
     ParamSpec('linger', 0.5, 'wall time the clock stays up after publishing done', 's',
-              min=0.0, max=60.0),
+              min=0.0, max=86400.0),
     *CURRENT_SPECS,
     TRUST_SPEC,
 ]
