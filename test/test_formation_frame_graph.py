@@ -17,7 +17,7 @@ from pathlib import Path
 import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))    # importlib mode: helpers
-from proc_utils import ros_env, unique_domain_id  # noqa: E402
+from proc_utils import launcher_domain, ros_env  # noqa: E402
 
 pytestmark = pytest.mark.graph
 WS = Path(__file__).resolve().parents[1]
@@ -28,10 +28,11 @@ L, W = 15.0, 10.0
 def launched(request, tmp_path_factory):
     name = request.param
     out = tmp_path_factory.mktemp(name) / 'run'
+    dom, fds = launcher_domain()
     cmd = ['bash', str(WS / 'scripts' / 'run_formation.sh'), name, '--out', str(out),
-           '--domain-id', str(unique_domain_id()), '--container']
+           '--domain-id', str(dom), '--container']
     proc = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
-                          timeout=420, env=ros_env())
+                          timeout=420, env=ros_env(), pass_fds=fds)
     assert proc.returncode == 0, proc.stdout[-4000:]
     return name, json.loads((out / 'analysis' / 'metrics.json').read_text()), proc.stdout, out
 

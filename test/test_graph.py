@@ -21,8 +21,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))    # importlib mode: he
 
 from graph_fixtures import (WS, GraphRun, executable, read_params,  # noqa: E402
                             write_params, write_yaml)
-from proc_utils import (ros_env, start_process, stop_process,  # noqa: E402
-                        unique_domain_id)
+from proc_utils import (launcher_domain, ros_env, start_process,  # noqa: E402
+                        stop_process, unique_domain_id)
 
 pytestmark = pytest.mark.graph
 
@@ -329,10 +329,11 @@ def test_bad_parameter_stops_node_with_one_line(exe, ns, change, words, s1_param
 # ---- the launcher --------------------------------------------------------------------------
 
 def _launcher(args, timeout=120.0, cwd=None):
+    dom, fds = launcher_domain()
     cmd = ['bash', str(WS / 'scripts' / 'run_formation.sh'), *args,
-           '--domain-id', str(unique_domain_id()), '--no-record', '--no-analysis']
+           '--domain-id', str(dom), '--no-record', '--no-analysis']
     return subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                          timeout=timeout, env=ros_env(), cwd=cwd)
+                          timeout=timeout, env=ros_env(), cwd=cwd, pass_fds=fds)
 
 
 def test_launcher_runs_and_stops_every_node(tmp_path):
@@ -369,10 +370,11 @@ def test_launcher_names_the_failing_node(tmp_path):
 def test_launcher_stops_every_node_on_sigint(tmp_path):
     import signal
     out = tmp_path / 'run'
+    dom, fds = launcher_domain()
     cmd = ['bash', str(WS / 'scripts' / 'run_formation.sh'), 'scenario1', '--vehicles', '2',
-           '--duration', '3000', '--out', str(out), '--domain-id', str(unique_domain_id()),
+           '--duration', '3000', '--out', str(out), '--domain-id', str(dom),
            '--no-record', '--no-analysis']
-    proc = start_process(cmd, ros_env(), tmp_path, name='launcher')
+    proc = start_process(cmd, ros_env(), tmp_path, name='launcher', pass_fds=fds)
     try:
         deadline = time.monotonic() + 60.0
         while 'running' not in proc.stdout_text():

@@ -18,8 +18,8 @@ import numpy as np
 import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))    # importlib mode: helpers
-from proc_utils import (ros_context, ros_env, start_process, stop_process,  # noqa: E402
-                        unique_domain_id, wait_until, ws_executable)
+from proc_utils import (launcher_domain, ros_context, ros_env, start_process,  # noqa: E402
+                        stop_process, unique_domain_id, wait_until, ws_executable)
 
 pytestmark = pytest.mark.graph
 WS = Path(__file__).resolve().parents[1]
@@ -29,10 +29,11 @@ DURATION = 40.0
 @pytest.fixture(scope='module')
 def recorded(tmp_path_factory):
     out = tmp_path_factory.mktemp('recorded')
+    dom, fds = launcher_domain()
     cmd = ['bash', str(WS / 'scripts' / 'run_formation.sh'), 'scenario1', '--duration',
-           f'{DURATION:g}', '--out', str(out), '--domain-id', str(unique_domain_id())]
+           f'{DURATION:g}', '--out', str(out), '--domain-id', str(dom)]
     proc = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
-                          timeout=240, env=ros_env())
+                          timeout=240, env=ros_env(), pass_fds=fds)
     assert proc.returncode == 0, proc.stdout[-4000:]
     return out, proc.stdout
 

@@ -27,6 +27,7 @@ setup(
             'run_scenario = auv_bringup.runner:main',
             'bench = auv_bringup.bench:main',
             'make_params = auv_bringup.graph_params:main',
+            'run_formation = auv_bringup.launcher:main',
         ],
     },
 )

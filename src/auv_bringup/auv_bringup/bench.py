@@ -43,8 +43,9 @@ def graph_run(scenario: str, n: int, duration: float, extra: list[str],
     ws = _workspace()
     with tempfile.TemporaryDirectory(prefix='auv-bench-') as tmp:
         cmd = ['bash', str(ws / 'scripts' / 'run_formation.sh'), scenario, '--vehicles',
-               str(n), '--duration', f'{duration:g}', '--out', tmp, '--domain-id',
-               str(domain_id), '--no-analysis', *extra]
+               str(n), '--duration', f'{duration:g}', '--out', tmp, '--no-analysis', *extra]
+        if domain_id is not None:
+            cmd += ['--domain-id', str(domain_id)]
         t0 = time.perf_counter()
         proc = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
         wall = time.perf_counter() - t0
@@ -75,7 +76,7 @@ def main(argv=None) -> int:
     ap.add_argument('--out', default='bench/results.json')
     args = ap.parse_args(argv)
     extra = [] if args.record else ['--no-record']
-    domain = 150 + os.getpid() % 80
+    domain = None               # the launcher claims an unclaimed id for every run
 
     results = {'scenario': args.scenario, 'dt_s': None, 'graph': [], 'runner': {}}
     sc = load_scenario(args.scenario, duration=args.long)

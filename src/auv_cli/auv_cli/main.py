@@ -6,6 +6,7 @@ Usage::
     auv bag play BAG [options]            replay a bag, like ros2 bag play
     auv bag record --ros-args -p ...      record the graph's topics to a bag
     auv analyze PATH [options]            metrics and figures of a bag or a runner folder
+    auv run [SCENARIO] [opts]             the node graph of a scenario (run_formation)
     auv run-scenario [SCENARIO] [opts]    the monolithic reference runner (no ROS)
     auv make-params SCENARIO --out DIR    params.yaml, nodes.txt and run.json of a run
     auv bench [options]                   node graph against runner speed
@@ -30,6 +31,7 @@ COMMANDS = {
     ('bag', 'play'): ('auv_bag.player_node', 'replay a bag, like ros2 bag play'),
     ('bag', 'record'): ('auv_bag.recorder_node', "record the graph's topics to a bag"),
     ('analyze',): ('auv_analysis.analyze', 'metrics and figures of a bag or a runner folder'),
+    ('run',): ('auv_bringup.launcher', 'the node graph of a scenario (run_formation)'),
     ('run-scenario',): ('auv_bringup.runner', 'the monolithic reference runner (no ROS)'),
     ('make-params',): ('auv_bringup.graph_params', 'params.yaml, nodes.txt and run.json of a run'),
     ('bench',): ('auv_bringup.bench', 'speed of the node graph against the runner'),

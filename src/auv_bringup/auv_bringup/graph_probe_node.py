@@ -1,0 +1,59 @@
+"""
+Which ROS nodes answer on a domain: ``python -m auv_bringup.graph_probe_node D S``.
+
+The launcher runs this before it starts anything (:mod:`auv_bringup.launcher`): a hidden
+node on domain ``D`` (localhost discovery) collects the node names of the ROS graph for
+up to ``S`` seconds, ending early once ``/sim_clock`` answers, and prints them as one JSON
+list (fully qualified names) on stdout.  Exit 0; 2 on a bad argument.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+import time
+
+
+def seen_nodes(domain_id: int, seconds: float, stop_at: str = '/sim_clock') -> list[str]:
+    """Fully qualified names of the nodes on ``domain_id`` seen within ``seconds``."""
+    import rclpy
+    from rclpy.context import Context
+    from rclpy.signals import SignalHandlerOptions
+    ctx = Context()
+    rclpy.init(context=ctx, domain_id=int(domain_id),
+               signal_handler_options=SignalHandlerOptions.NO)
+    names: set[str] = set()
+    try:
+        node = rclpy.create_node('_run_formation_probe', context=ctx, enable_rosout=False,
+                                 start_parameter_services=False)
+        deadline = time.monotonic() + float(seconds)
+        try:
+            while True:
+                for name, ns in node.get_node_names_and_namespaces():
+                    names.add(f'{ns.rstrip("/")}/{name}')
+                names.discard('/_run_formation_probe')
+                if stop_at in names or time.monotonic() >= deadline:
+                    break
+                time.sleep(0.05)
+        finally:
+            node.destroy_node()
+    finally:
+        rclpy.try_shutdown(context=ctx)
+    return sorted(names)
+
+
+def main(argv=None) -> int:
+    """Print the JSON list of the nodes answering on a domain."""
+    argv = list(sys.argv[1:] if argv is None else argv)
+    try:
+        domain, seconds = int(argv[0]), float(argv[1])
+    except (IndexError, ValueError):
+        print('usage: python -m auv_bringup.graph_probe_node DOMAIN_ID SECONDS',
+              file=sys.stderr)
+        return 2
+    print(json.dumps(seen_nodes(domain, seconds)), flush=True)
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -1,0 +1,615 @@
+"""
+The launcher's pure parts: options, process layouts, commands, capacity, the verdict.
+
+Everything the launcher (:mod:`auv_bringup.launcher`) decides without touching a process
+or DDS lives here, so it is tested without either:
+
+* :func:`parse_options` checks every option before anything starts (one-line
+  :class:`LaunchError`, exit code 2).
+* :func:`plan_processes` groups the node list of a run (:func:`graph_nodes`) into
+  processes for a layout: ``process`` (one process per node), ``vehicle`` (one process
+  per vehicle holding its dynamics, controller and planner nodes on one executor; every
+  other node its own process), ``single`` (every graph node in one process; the nodes
+  that are not components, the recorder, stay processes of their own).
+* :func:`estimate_capacity` estimates the memory of a layout from measured per-process
+  figures and compares it with ``MemAvailable``.
+* :func:`verdict` turns what happened into the exit code and the lines that say why.
+"""
+
+from __future__ import annotations
+
+import argparse
+from dataclasses import dataclass, field
+import math
+from pathlib import Path
+import re
+import signal
+
+from auv_bringup.graph_params import NodeEntry, RECORDER
+
+PROG = 'run_formation'
+LAYOUTS = ('process', 'vehicle', 'single')
+MODES = ('lockstep', 'realtime')
+EXECUTORS = ('events', 'single')
+PLANTS = ('seed', 'coupled', 'fossen')
+# Fast DDS accepts ROS_DOMAIN_ID 0..232 (port 7400 + 250 id + ... stays below 65536).  The
+# ROS 2 docs call 0..101 the safe range on Linux (above it a participant's ports may fall in
+# the ephemeral range 32768..60999); the tests' graph runs use 101..231 on localhost-only
+# discovery, where Fast DDS moves a participant whose port is taken to the next one.
+DOMAIN_MAX = 232
+CLOCK_EXE = 'sim_clock'
+CONTAINER = ('auv_common', 'graph_container')
+
+# exit codes
+OK, FAILED, REFUSED, INTERRUPTED = 0, 1, 2, 130
+
+# What the launcher writes into --out (and what --overwrite removes again): nothing else
+# in the folder is touched.
+OUTPUTS = ('params.yaml', 'nodes.txt', 'run.json', 'launcher.yaml', 'processes.json',
+           'groups', 'logs', 'bag', 'analysis')
+
+
+class LaunchError(Exception):
+    """A refused option, scenario, domain or output folder: one line, exit code 2."""
+
+
+class HelpRequested(Exception):
+    """``-h`` / ``--help``: print :attr:`text` and exit 0."""
+
+    def __init__(self, text: str):
+        super().__init__(text)
+        self.text = text
+
+
+# ---- options ---------------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class Options:
+    """The launcher's options, validated (:func:`parse_options`)."""
+
+    scenario: str = 'scenario1'
+    vehicles: int | None = None
+    mode: str = 'lockstep'
+    rtf: float = 1.0
+    duration: float | None = None
+    out: str | None = None
+    overwrite: bool = False
+    domain_id: int | None = None
+    record: bool = True
+    layout: str = 'process'
+    executor: str | None = None
+    stop_timeout: float = 10.0
+    drain_timeout: float = 120.0
+    probe_time: float = 1.0
+    extra_params: str | None = None
+    analysis: bool = True
+    plant: str | None = None
+    current: str | None = None
+    keep_going: bool = False
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):               # argparse's two-line usage + error: one line
+        m = re.match(r'argument (\S+?)(?:/\S+)?: expected one argument', message)
+        if m:
+            raise LaunchError(f'{m.group(1)} needs a value')
+        if message.startswith('unrecognized arguments: '):
+            raise LaunchError(f'unknown option {message.split(": ", 1)[1]} (see --help)')
+        raise LaunchError(message)
+
+
+def _parser() -> argparse.ArgumentParser:
+    ap = _Parser(prog=PROG, add_help=False, allow_abbrev=False,
+                 description='Run the AUV formation node graph of a scenario (real processes,'
+                             ' real DDS), record it and analyse the bag.')
+    a = ap.add_argument
+    a('scenario', nargs='*', help='scenario name (scenario1..3) or YAML path '
+                                  '(default scenario1)')
+    a('-h', '--help', action='store_true', help='show this help and exit')
+    a('--vehicles', metavar='N', help='number of vehicles (the formation scales)')
+    a('--mode', metavar='M', help='lockstep (default) | realtime')
+    a('--rtf', metavar='F', help='real-time factor of the realtime mode (default 1.0)')
+    a('--duration', metavar='S', help="sim duration in s (default: the scenario's)")
+    a('--plant', metavar='P', help='vehicle dynamics: seed | coupled | fossen '
+                                   "(default: the scenario's)")
+    a('--current', metavar='SPEED,DIRECTION_DEG',
+      help='a constant ocean current (m/s, deg the water moves toward)')
+    a('--out', metavar='DIR', help='output folder (default runs/<scenario>-<timestamp>); '
+                                   'an existing non-empty one only with --overwrite')
+    a('--overwrite', action='store_true',
+      help="replace the launcher's outputs in an existing --out folder")
+    a('--domain-id', metavar='ID', help='ROS_DOMAIN_ID 0..232, the ids Fast DDS accepts '
+                                        '(default: an unclaimed id of 101..231, the test '
+                                        "suite's range; discovery stays on localhost); "
+                                        'refused when claimed or in use')
+    a('--layout', metavar='L', help='process (default): one process per node | vehicle: '
+                                    "one per vehicle's three nodes | single: every graph "
+                                    'node in one process')
+    a('--container', action='store_true', help='the same as --layout single')
+    a('--no-record', action='store_true', help='do not start the MCAP recorder')
+    a('--executor', metavar='E', help="events (default; rclpy's C++ EventsExecutor) | "
+                                      'single')
+    a('--stop-timeout', metavar='S', help='seconds to wait after SIGINT and after SIGTERM '
+                                          'before the next signal (default 10)')
+    a('--drain-timeout', metavar='S',
+      help='lockstep + recorder: seconds to wait, once the clock is done, for the recorder '
+           'to hold every step before the graph is stopped (default 120)')
+    a('--probe-time', metavar='S', help='seconds to look for nodes already answering on '
+                                        'the domain before starting (default 1; 0: no look)')
+    a('--keep-going', action='store_true',
+      help="a vehicle's process that ends during the run does not stop it (the clock "
+           'declares the vehicle down); the run still fails naming it')
+    a('--extra-params', metavar='FILE', help='a further ROS 2 params file given to every '
+                                             'node after params.yaml')
+    a('--no-analysis', action='store_true', help='do not analyse the bag at the end')
+    return ap
+
+
+def usage() -> str:
+    """Return the ``--help`` text."""
+    return _parser().format_help()
+
+
+def parse_int(option: str, text: str, lo: int, hi: int | None = None) -> int:
+    """``text`` as an integer in ``lo..hi``; :class:`LaunchError` naming ``option``."""
+    rng = f'in {lo}..{hi}' if hi is not None else f'>= {lo}'
+    try:
+        value = int(str(text).strip(), 10)
+    except ValueError:
+        raise LaunchError(f'{option}: expected an integer {rng}, found {text!r}') from None
+    if value < lo or (hi is not None and value > hi):
+        raise LaunchError(f'{option}: expected an integer {rng}, found {value}')
+    return value
+
+
+def parse_float(option: str, text: str, lo: float | None = None, hi: float | None = None,
+                positive: bool = False) -> float:
+    """``text`` as a finite number (> 0 with ``positive``, in ``lo..hi``)."""
+    if positive:
+        want = 'a positive number'
+    elif lo is not None and hi is not None:
+        want = f'a number in {lo:g}..{hi:g}'
+    elif lo is not None:
+        want = f'a number >= {lo:g}'
+    else:
+        want = 'a number'
+    if positive and hi is not None:
+        want += f' <= {hi:g}'
+    try:
+        value = float(str(text).strip())
+    except ValueError:
+        raise LaunchError(f'{option}: expected {want}, found {text!r}') from None
+    if (not math.isfinite(value) or (positive and value <= 0.0)
+            or (lo is not None and value < lo) or (hi is not None and value > hi)):
+        raise LaunchError(f'{option}: expected {want}, found {text}')
+    return value
+
+
+def _choice(option: str, text: str | None, choices: tuple, default: str | None) -> str | None:
+    if text is None:
+        return default
+    if text not in choices:
+        expected = ' or '.join(choices) if len(choices) == 2 else ', '.join(choices[:-1]) \
+            + ' or ' + choices[-1]
+        raise LaunchError(f'{option}: expected {expected}, found {text}')
+    return text
+
+
+def parse_options(argv: list[str]) -> Options:
+    """
+    Check every option of the command line; nothing is started or written.
+
+    Raises
+    ------
+    LaunchError
+        One line naming the option, the expected and the found value.
+    HelpRequested
+        ``-h`` / ``--help``.
+
+    """
+    ap = _parser()
+    ns = ap.parse_args(list(argv))
+    if ns.help:
+        raise HelpRequested(ap.format_help())
+    bad = [s for s in ns.scenario if s.startswith('-')]
+    if bad:
+        raise LaunchError(f'unknown option {bad[0]} (see --help)')
+    if len(ns.scenario) > 1:
+        raise LaunchError(f'more than one scenario given ({", ".join(ns.scenario)})')
+    layout = _choice('--layout', ns.layout, LAYOUTS, None)
+    if ns.container:
+        if layout not in (None, 'single'):
+            raise LaunchError(f'--container is --layout single, found --layout {layout} too')
+        layout = 'single'
+    current = None
+    if ns.current is not None:
+        from auv_bringup.scenario import ScenarioError, parse_current
+        try:
+            parse_current(ns.current)
+        except ScenarioError as exc:
+            raise LaunchError(str(exc)) from None
+        current = ns.current
+    extra = None
+    if ns.extra_params is not None:
+        p = Path(ns.extra_params)
+        if not p.is_file():
+            raise LaunchError(f'--extra-params: no file {ns.extra_params}')
+        extra = str(p.resolve())
+    if ns.out is not None and not ns.out.strip():
+        raise LaunchError("--out: expected a folder, found ''")
+    return Options(
+        scenario=ns.scenario[0] if ns.scenario else 'scenario1',
+        vehicles=None if ns.vehicles is None else parse_int('--vehicles', ns.vehicles, 1,
+                                                            1000),
+        mode=_choice('--mode', ns.mode, MODES, 'lockstep'),
+        rtf=1.0 if ns.rtf is None else parse_float('--rtf', ns.rtf, positive=True),
+        duration=None if ns.duration is None else parse_float('--duration', ns.duration,
+                                                              positive=True),
+        out=ns.out, overwrite=ns.overwrite,
+        domain_id=None if ns.domain_id is None else parse_int('--domain-id', ns.domain_id,
+                                                              0, DOMAIN_MAX),
+        record=not ns.no_record, layout=layout or 'process',
+        executor=_choice('--executor', ns.executor, EXECUTORS, None),
+        stop_timeout=10.0 if ns.stop_timeout is None else parse_float(
+            '--stop-timeout', ns.stop_timeout, lo=0.0, hi=600.0),
+        drain_timeout=120.0 if ns.drain_timeout is None else parse_float(
+            '--drain-timeout', ns.drain_timeout, lo=0.0, hi=3600.0),
+        probe_time=1.0 if ns.probe_time is None else parse_float(
+            '--probe-time', ns.probe_time, lo=0.0, hi=60.0),
+        extra_params=extra, analysis=not ns.no_analysis,
+        plant=_choice('--plant', ns.plant, PLANTS, None), current=current,
+        keep_going=ns.keep_going)
+
+
+def clock_linger(opts: Options) -> float:
+    """
+    Return the s the clock stays up after done: longer than the launcher can need.
+
+    The launcher stops the clock; it only leaves by itself when the launcher is gone.
+    """
+    return opts.drain_timeout + 2.0 * opts.stop_timeout + 30.0
+
+
+# ---- the output folder -----------------------------------------------------------------
+
+def default_out(scenario: str, stamp: str) -> str:
+    """``runs/<scenario name>-<stamp>`` (the name without folder and .yaml)."""
+    name = Path(scenario).name
+    for ext in ('.yaml', '.yml'):
+        if name.endswith(ext):
+            name = name[:-len(ext)]
+    return f'runs/{name}-{stamp}'
+
+
+def check_out_dir(path: Path, overwrite: bool) -> None:
+    """
+    Refuse an ``--out`` that is not a folder, or a non-empty one without ``--overwrite``.
+
+    Raises :class:`LaunchError`.
+    """
+    if path.exists() and not path.is_dir():
+        raise LaunchError(f'--out: {path} exists and is not a folder')
+    if path.is_dir() and any(path.iterdir()) and not overwrite:
+        have = sorted(p.name for p in path.iterdir())
+        shown = ', '.join(have[:4]) + (', ...' if len(have) > 4 else '')
+        raise LaunchError(f'--out: {path} is not empty ({shown}); choose a new folder or '
+                          f'give --overwrite to replace its run')
+
+
+# ---- processes of a layout -------------------------------------------------------------
+
+_VEHICLE_NS = re.compile(r'^/auv(\d+)$')
+
+
+def node_fqn(e: NodeEntry) -> str:
+    return f'{e.namespace.rstrip("/")}/{e.name}'
+
+
+def node_label(e: NodeEntry) -> str:
+    """``auv1_lq_controller``, ``target_sim``: the log file name of a node's process."""
+    return e.name if e.namespace == '/' else f'{e.namespace.strip("/")}_{e.name}'
+
+
+def vehicle_of(e: NodeEntry) -> int | None:
+    """Return the vehicle index of a node in ``/auvN``, else None."""
+    m = _VEHICLE_NS.match(e.namespace)
+    return int(m.group(1)) if m else None
+
+
+@dataclass(frozen=True)
+class ProcSpec:
+    """
+    One process of a run.
+
+    A node's own executable, or ``graph_container`` holding ``nodes`` on one executor
+    (``container``).
+    """
+
+    label: str
+    nodes: tuple
+    container: bool = False
+
+    @property
+    def has_clock(self) -> bool:
+        return any(n.executable == CLOCK_EXE for n in self.nodes)
+
+    @property
+    def is_recorder(self) -> bool:
+        return any((n.package, n.executable) == RECORDER for n in self.nodes)
+
+    @property
+    def vehicle(self) -> int | None:
+        """Return the vehicle whose nodes (and only those) this process holds, else None."""
+        vs = {vehicle_of(n) for n in self.nodes}
+        return vs.pop() if len(vs) == 1 and None not in vs else None
+
+    @property
+    def fqns(self) -> tuple:
+        return tuple(node_fqn(n) for n in self.nodes)
+
+    def describe(self) -> str:
+        """``node auv1_lq_controller`` or ``process auv1 (/auv1/dynamics_sim, ...)``."""
+        if not self.container:
+            return f'node {self.label}'
+        shown = ', '.join(self.fqns[:4]) + (', ...' if len(self.fqns) > 4 else '')
+        return f'process {self.label} ({shown})'
+
+
+def plan_processes(nodes, layout: str, components) -> list[ProcSpec]:
+    """
+    Return the processes of ``nodes`` (:func:`graph_nodes` order) in ``layout``.
+
+    ``components`` are the executables ``graph_container`` can hold (entry points of
+    ``auv_common.components``); any other node (the recorder) is a process of its own in
+    every layout, and so is, in the ``vehicle`` layout, every node outside a vehicle's
+    namespace (target, clock, acoustic channel, ...).  The process holding the clock
+    starts last (it waits for the others).
+    """
+    if layout not in LAYOUTS:
+        raise ValueError(f'layout: expected one of {LAYOUTS}, found {layout!r}')
+    components = set(components)
+    own = [ProcSpec(node_label(n), (n,)) for n in nodes]
+    if layout == 'process':
+        specs = own
+    else:
+        specs, groups = [], {}
+        for n, single in zip(nodes, own):
+            if n.executable not in components:
+                specs.append(single)
+                continue
+            key = 'container' if layout == 'single' else vehicle_of(n)
+            if key is None:
+                specs.append(single)
+                continue
+            if key not in groups:
+                groups[key] = len(specs)
+                specs.append(ProcSpec('container' if key == 'container' else f'auv{key}',
+                                      (), True))
+            i = groups[key]
+            specs[i] = ProcSpec(specs[i].label, specs[i].nodes + (n,), True)
+    return [s for s in specs if not s.has_clock] + [s for s in specs if s.has_clock]
+
+
+def group_file_text(spec: ProcSpec) -> str:
+    """Return the ``nodes.txt`` subset a container process reads."""
+    return ''.join(n.line() + '\n' for n in spec.nodes)
+
+
+def ros_args(node: NodeEntry | None, params_files) -> list[str]:
+    """``--ros-args [-r __node:=... -r __ns:=...] --params-file F ...``."""
+    out = ['--ros-args']
+    if node is not None:
+        out += ['-r', f'__node:={node.name}']
+        if node.namespace != '/':
+            out += ['-r', f'__ns:={node.namespace}']
+    for f in params_files:
+        out += ['--params-file', str(f)]
+    return out
+
+
+def command(spec: ProcSpec, executable, params_files, group_file=None) -> list[str]:
+    """
+    Return the command line of ``spec``.
+
+    ``executable(pkg, exe)`` gives the command prefix (``['ros2', 'run', pkg, exe]`` or
+    ``[<install>/lib/<pkg>/<exe>]``).
+    """
+    if spec.container:
+        if group_file is None:
+            raise ValueError(f'{spec.label}: a container needs its nodes file')
+        return [*executable(*CONTAINER), str(group_file), *ros_args(None, params_files)]
+    (node,) = spec.nodes
+    return [*executable(node.package, node.executable), *ros_args(node, params_files)]
+
+
+# ---- capacity --------------------------------------------------------------------------
+
+# Measured on the 2-core test machine (PSS from /proc/<pid>/smaps_rollup, scenario 1, every
+# process of a lockstep run with the recorder; README "Running scenarios", launcher
+# capacity): a Python node process costs PROC_MB, each further node in a process NODE_MB,
+# and every process grows by PEER_MB per node in the whole graph (DDS discovery data of
+# every other participant's endpoints).
+PROC_MB = 38.0
+NODE_MB = 4.0
+PEER_MB = 0.12
+PROCS_PER_CORE_WARN = 12        # beyond this start-up and stop crawl (load >> cores)
+
+
+@dataclass(frozen=True)
+class Capacity:
+    """A layout's estimate against the machine: ``verdict`` ok | warn | refuse."""
+
+    processes: int
+    nodes: int
+    estimate_mb: float
+    available_mb: float | None
+    cores: int
+    verdict: str
+    text: str
+
+
+def estimate_mb(specs) -> float:
+    """Estimated memory (MB, proportional set size) of the processes ``specs``."""
+    total_nodes = sum(len(s.nodes) for s in specs)
+    return sum(PROC_MB + NODE_MB * (len(s.nodes) - 1) + PEER_MB * total_nodes
+               for s in specs)
+
+
+def estimate_capacity(specs, available_kb: int | None, cores: int,
+                      layout: str = 'process', alternatives: dict | None = None) -> Capacity:
+    """
+    Refuse a run whose estimate exceeds ``MemAvailable``; warn when it is a heavy one.
+
+    Warn when the estimate takes more than half of ``MemAvailable`` or the run has more
+    than :data:`PROCS_PER_CORE_WARN` processes per core.
+
+    ``alternatives`` ``{layout: process count}`` are named in the warning.
+    """
+    n_proc = len(specs)
+    n_nodes = sum(len(s.nodes) for s in specs)
+    est = estimate_mb(specs)
+    avail = None if available_kb is None else available_kb / 1024.0
+    cores = max(int(cores), 1)
+    what = (f'{n_proc} processes ({layout} layout, {n_nodes} nodes), about {est / 1024:.1f} '
+            f'GB estimated ({est / n_proc:.0f} MB each)')
+    others = ''
+    if alternatives:
+        others = '; ' + ', '.join(f'--layout {k}: {v} processes'
+                                  for k, v in alternatives.items() if k != layout)
+    if avail is not None and est > avail:
+        return Capacity(n_proc, n_nodes, est, avail, cores, 'refuse',
+                        f'{what}, but only {avail / 1024:.1f} GB available (MemAvailable)'
+                        f'{others}')
+    if (avail is not None and est > 0.5 * avail) or n_proc > PROCS_PER_CORE_WARN * cores:
+        have = f'{avail / 1024:.1f} GB available' if avail is not None else 'memory unknown'
+        return Capacity(n_proc, n_nodes, est, avail, cores, 'warn',
+                        f'{what} on {cores} cores, {have}: start-up and stop will be slow'
+                        f'{others}')
+    return Capacity(n_proc, n_nodes, est, avail, cores, 'ok', what)
+
+
+def mem_available_kb(meminfo: str) -> int | None:
+    """``MemAvailable`` (kB) of a ``/proc/meminfo`` text, None when absent."""
+    m = re.search(r'^MemAvailable:\s+(\d+)\s*kB', meminfo, re.M)
+    return int(m.group(1)) if m else None
+
+
+# ---- logs and the verdict --------------------------------------------------------------
+
+_NOISE = ('RTPS_TRANSPORT_SHM',)
+
+
+def last_line(text: str) -> str:
+    """Return the last meaningful line of a log (blank lines, Fast DDS shm noise skipped)."""
+    for line in reversed(text.splitlines()):
+        if line.strip() and not any(n in line for n in _NOISE):
+            return line.strip()
+    return ''
+
+
+def describe_code(code: int | None) -> str:
+    """``code 2`` / ``killed by SIGKILL`` / ``still running``."""
+    if code is None:
+        return 'still running'
+    if code < 0:
+        try:
+            return f'killed by {signal.Signals(-code).name}'
+        except ValueError:
+            return f'killed by signal {-code}'
+    return f'code {code}'
+
+
+def ended_text(code: int | None, early: bool = False) -> str:
+    """
+    Describe how a process ended: ``exited early with code 2``, ``was killed by SIGKILL``.
+
+    ``early``: ``... before the run was done``.
+    """
+    if code is not None and code >= 0:
+        return f'exited early with code {code}' if early else f'exited with code {code}'
+    return f'was {describe_code(code)}' + (' before the run was done' if early else '')
+
+
+@dataclass
+class ProcOutcome:
+    """What became of one process of the run."""
+
+    spec: ProcSpec
+    code: int | None                # exit code, negative: the signal; None: never ended
+    early: bool = False             # ended on its own before the launcher stopped it
+    lost: bool = False              # a vehicle's process the run went on without
+    traceback: bool = False
+    last: str = ''
+
+
+@dataclass
+class RunState:
+    """What the launcher saw: the inputs of :func:`verdict`."""
+
+    done: bool = False                      # the clock printed DONE
+    interrupted: bool = False
+    first_failure: ProcOutcome | None = None    # the early end that stopped the run
+    clock_failed: str | None = None         # the clock's FAILED line
+    incomplete: str | None = None           # the bag lacks steps (why, what)
+    analysis: str | None = None             # the analysis failed (its last line)
+    procs: list = field(default_factory=list)
+
+
+def clip(text: str, n: int = 300) -> str:
+    """Cut ``text`` to ``n`` characters (``...`` marks the cut)."""
+    text = ' '.join(str(text).split())
+    return text if len(text) <= n else text[:n - 3] + '...'
+
+
+def _listed(procs, what) -> str:
+    shown = ', '.join(what(p) for p in procs[:6])
+    return shown + (f', ... ({len(procs)} in all)' if len(procs) > 6 else '')
+
+
+def verdict(state: RunState) -> tuple[int, list[str]]:
+    """
+    Return the exit code and the lines for stderr: 0 complete, 130 interrupted, else 1.
+
+    One line per problem; processes that did not exit cleanly are named one per line up
+    to three, beyond that in one line (a 30-vehicle run that timed out at the start would
+    otherwise print a hundred lines).
+    """
+    lines = []
+    f = state.first_failure
+    if f is not None:
+        lines.append(clip(f'FAILED: {f.spec.describe()} {ended_text(f.code, True)}: {f.last}',
+                          1000))
+    elif state.clock_failed and not state.interrupted:
+        lines.append(clip(f'FAILED: {state.clock_failed}', 600))
+    if state.incomplete:
+        lines.append(clip(f'FAILED: incomplete bag: {state.incomplete}', 600))
+    others = [p for p in state.procs if p is not f]
+    for p in others:
+        if p.lost:
+            lines.append(clip(f'FAILED: {p.spec.describe()} ended during the run '
+                              f'({describe_code(p.code)}: {p.last}); the run went on '
+                              f'without it (--keep-going)'))
+    unclean = [p for p in others if not p.lost and p.code != 0]
+    if len(unclean) <= 3:
+        for p in unclean:
+            if p.code is None:
+                lines.append(f'{p.spec.describe()} could not be stopped (still running)')
+            else:
+                lines.append(clip(f'{p.spec.describe()} {ended_text(p.code)}: {p.last}'))
+    else:
+        lines.append(f'{len(unclean)} processes did not exit cleanly: ' + _listed(
+            unclean, lambda p: f'{p.spec.label} ({describe_code(p.code)})'))
+    traced = [p for p in others if p.traceback]
+    if traced:
+        lines.append('printed a traceback (see its log): ' + _listed(
+            traced, lambda p: p.spec.describe()))
+    if state.analysis:
+        lines.append(clip(f'FAILED: analysis: {state.analysis}'))
+    if state.interrupted:
+        return INTERRUPTED, lines
+    failed = (f is not None or state.clock_failed or state.incomplete or state.analysis
+              or not state.done or any(p.lost or p.code != 0 or p.traceback
+                                       for p in state.procs))
+    if failed and not lines:
+        lines.append('FAILED: the clock never reported the run done')
+    return (FAILED if failed else OK), lines
