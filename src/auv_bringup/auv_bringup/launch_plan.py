@@ -424,13 +424,15 @@ def command(spec: ProcSpec, executable, params_files, group_file=None) -> list[s
 
 # ---- capacity --------------------------------------------------------------------------
 
-# Measured on the 2-core test machine (PSS from /proc/<pid>/smaps_rollup, scenario 1, every
-# process of a lockstep run with the recorder; README "Running scenarios", launcher
-# capacity): a Python node process costs PROC_MB, each further node in a process NODE_MB,
+# Measured on the 2-core test machine (PSS from /proc/<pid>/smaps_rollup, scenario 1 with
+# 3 vehicles, lockstep, recorder on; RSS counts the shared libraries in every process and
+# is about twice as much): a one-node process 38.5-50 MB (sim_clock, target_sim 38.5,
+# dynamics 40, planner 41, recorder 46, controller 50), a vehicle process of three nodes
+# 60 MB.  So a Python node process costs PROC_MB, each further node in a process NODE_MB,
 # and every process grows by PEER_MB per node in the whole graph (DDS discovery data of
 # every other participant's endpoints).
 PROC_MB = 38.0
-NODE_MB = 4.0
+NODE_MB = 10.0
 PEER_MB = 0.12
 PROCS_PER_CORE_WARN = 12        # beyond this start-up and stop crawl (load >> cores)
 
