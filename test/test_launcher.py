@@ -139,10 +139,11 @@ def test_second_launcher_on_a_domain_in_use_is_refused(tmp_path):
         # the lock: the id is claimed (by this pytest process, handed to the first launcher)
         second = _start(['scenario1', '--container', '--domain-id', str(dom), '--out',
                          str(tmp_path / 'second')], tmp_path, 'second', standin=True)
-        # the probe: a claim handed down too (a careless caller): the nodes answer
+        # the probe: a claim handed down too (a careless caller): the nodes answer (the
+        # probe ends as soon as /sim_clock does; 10 s for a loaded machine)
         third = _start(['scenario1', '--container', '--domain-id', str(dom), '--out',
-                        str(tmp_path / 'third')], tmp_path, 'third', standin=True,
-                       pass_fds=(claim_fd(dom),))
+                        str(tmp_path / 'third'), '--probe-time', '10'], tmp_path, 'third',
+                       standin=True, pass_fds=(claim_fd(dom),))
         assert _finish(second) == 2, second.describe()
         assert _finish(third) == 2, third.describe()
         e2, e3 = _err_lines(second.stderr_text()), _err_lines(third.stderr_text())

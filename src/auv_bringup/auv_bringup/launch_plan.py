@@ -80,7 +80,7 @@ class Options:
     executor: str | None = None
     stop_timeout: float = 10.0
     drain_timeout: float = 120.0
-    probe_time: float = 1.0
+    probe_time: float = 3.0
     extra_params: str | None = None
     analysis: bool = True
     plant: str | None = None
@@ -135,7 +135,8 @@ def _parser() -> argparse.ArgumentParser:
       help='lockstep + recorder: seconds to wait, once the clock is done, for the recorder '
            'to hold every step before the graph is stopped (default 120)')
     a('--probe-time', metavar='S', help='seconds to look for nodes already answering on '
-                                        'the domain before starting (default 1; 0: no look)')
+                                        'the domain before starting, less when a '
+                                        '/sim_clock answers (default 3; 0: no look)')
     a('--keep-going', action='store_true',
       help="a vehicle's process that ends during the run does not stop it (the clock "
            'declares the vehicle down); the run still fails naming it')
@@ -254,7 +255,7 @@ def parse_options(argv: list[str]) -> Options:
             '--stop-timeout', ns.stop_timeout, lo=0.0, hi=600.0),
         drain_timeout=120.0 if ns.drain_timeout is None else parse_float(
             '--drain-timeout', ns.drain_timeout, lo=0.0, hi=3600.0),
-        probe_time=1.0 if ns.probe_time is None else parse_float(
+        probe_time=3.0 if ns.probe_time is None else parse_float(
             '--probe-time', ns.probe_time, lo=0.0, hi=60.0),
         extra_params=extra, analysis=not ns.no_analysis,
         plant=_choice('--plant', ns.plant, PLANTS, None), current=current,
