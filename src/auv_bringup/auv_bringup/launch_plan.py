@@ -196,6 +196,31 @@ def _choice(option: str, text: str | None, choices: tuple, default: str | None) 
     return text
 
 
+def _value_options(ap: argparse.ArgumentParser) -> set:
+    return {s for a in ap._actions if a.nargs is None and a.option_strings
+            for s in a.option_strings}
+
+
+def _glue_values(argv, takes_value) -> list[str]:
+    """
+    Glue ``--opt VALUE`` into ``--opt=VALUE``: the next word is the value, whatever it is.
+
+    As the shell launcher did: ``--current -0.2,90`` gives ``--current`` the value
+    ``-0.2,90`` (which its check then refuses), not an unknown option ``-0.2,90``.
+    """
+    out, i = [], 0
+    argv = list(argv)
+    while i < len(argv):
+        word = argv[i]
+        if word in takes_value and i + 1 < len(argv):
+            out.append(f'{word}={argv[i + 1]}')
+            i += 2
+        else:
+            out.append(word)
+            i += 1
+    return out
+
+
 def parse_options(argv: list[str]) -> Options:
     """
     Check every option of the command line; nothing is started or written.
@@ -209,7 +234,7 @@ def parse_options(argv: list[str]) -> Options:
 
     """
     ap = _parser()
-    ns = ap.parse_args(list(argv))
+    ns = ap.parse_args(_glue_values(argv, _value_options(ap)))
     if ns.help:
         raise HelpRequested(ap.format_help())
     bad = [s for s in ns.scenario if s.startswith('-')]
@@ -222,14 +247,13 @@ def parse_options(argv: list[str]) -> Options:
         if layout not in (None, 'single'):
             raise LaunchError(f'--container is --layout single, found --layout {layout} too')
         layout = 'single'
-    current = None
-    if ns.current is not None:
-        from auv_bringup.scenario import ScenarioError, parse_current
+    if ns.plant is not None or ns.current is not None:
+        # the scenario's own check of both (the runner's and make_params' messages)
+        from auv_bringup.scenario import cli_overrides, ScenarioError
         try:
-            parse_current(ns.current)
+            cli_overrides(plant=ns.plant, current=ns.current)
         except ScenarioError as exc:
-            raise LaunchError(str(exc)) from None
-        current = ns.current
+            raise LaunchError(' '.join(str(exc).split())) from None
     extra = None
     if ns.extra_params is not None:
         p = Path(ns.extra_params)
@@ -258,7 +282,7 @@ def parse_options(argv: list[str]) -> Options:
         probe_time=3.0 if ns.probe_time is None else parse_float(
             '--probe-time', ns.probe_time, lo=0.0, hi=60.0),
         extra_params=extra, analysis=not ns.no_analysis,
-        plant=_choice('--plant', ns.plant, PLANTS, None), current=current,
+        plant=ns.plant, current=ns.current,
         keep_going=ns.keep_going)
 
 

@@ -473,7 +473,12 @@ class Launcher:
                 traceback=_has_traceback(g.log_path), last=last_line(_read(g.log_path))))
         self.table.kill_leftovers()
         if self.rec_label and self.opts.mode == 'lockstep' and st.done and not st.interrupted:
-            if not self.rec_complete:
+            if self.rec_complete and st.incomplete:
+                # resumed by the stop (SIGCONT), it still got every step: the bag is whole
+                _say(f'note: {st.incomplete}, but every step once the stop resumed it '
+                     f'(recorder: complete)')
+                st.incomplete = None
+            elif not self.rec_complete:
                 why = self.rec_incomplete or last_line(
                     _read(self.logs / f'{self.rec_label}.log'))
                 st.incomplete = f'{st.incomplete or "the recorder never reported complete"}' \
