@@ -27,8 +27,8 @@ import pytest
 import yaml
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))    # importlib mode: helpers
-from proc_utils import (ros_env, start_process, stop_process,  # noqa: E402, I100
-                        unique_domain_id)
+from proc_utils import (launcher_domain, ros_env, start_process,  # noqa: E402, I100
+                        stop_process)
 
 pytestmark = pytest.mark.graph
 WS = Path(__file__).resolve().parents[1]
@@ -53,9 +53,10 @@ def launched(tmp_path_factory):
     base = tmp_path_factory.mktemp('current_graph')
     scenario = _scenario_file(base)
     out = base / 'run'
+    dom, fds = launcher_domain()
     cmd = ['bash', str(LAUNCHER), str(scenario), '--plant', PLANT, '--current', CURRENT,
-           '--out', str(out), '--domain-id', str(unique_domain_id())]
-    proc = start_process(cmd, ros_env(), base, name='launcher')
+           '--out', str(out), '--domain-id', str(dom)]
+    proc = start_process(cmd, ros_env(), base, name='launcher', pass_fds=fds)
     try:
         rc = proc.wait(timeout=400)
     finally:
@@ -170,10 +171,11 @@ def test_formation_holds_in_the_current(launched):
 ])
 def test_launcher_rejects_a_bad_plant_or_current(option, value, words, tmp_path):
     out = tmp_path / 'run'
+    dom, fds = launcher_domain()
     cmd = ['bash', str(LAUNCHER), 'scenario1', option, value, '--out', str(out),
-           '--domain-id', str(unique_domain_id()), '--no-analysis']
+           '--domain-id', str(dom), '--no-analysis']
     r = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                       timeout=120, env=ros_env(), cwd=tmp_path)
+                       timeout=120, env=ros_env(), cwd=tmp_path, pass_fds=fds)
     err = [ln for ln in r.stderr.splitlines() if ln.strip()]
     assert r.returncode == 2, r.stdout + r.stderr
     assert len(err) == 1, r.stderr
