@@ -129,7 +129,7 @@ def test_bad_options_start_nothing_and_leave_no_folder(tmp_path):
 
 
 def test_second_launcher_on_a_domain_in_use_is_refused(tmp_path):
-    from conftest import claim_fd
+    from auv_common.testing.domains import claim_fd
     dom = unique_domain_id()
     first = _start(['scenario1', '--vehicles', '1', '--duration', '3000', '--container',
                     '--no-record', '--no-analysis', '--domain-id', str(dom), '--out',

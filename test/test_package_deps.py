@@ -11,8 +11,10 @@ A module missing from :data:`KEYS` fails the test by name, so a new dependency c
 slip in without a key.  Keys that rosdep's public rules lack (``python3-mcap``,
 ``python3-dask``, ``python3-distributed``, ``python3-zstandard``) are defined in the
 repository's ``rosdep.yaml``; this test checks that file too.  A test's helper module
-next to it (``test/acoustic_samples.py``) or in the workspace's ``test/`` is not a
-dependency.
+next to it (in the package's ``test/``) is not a dependency; a package's ``testing``
+subpackage (``auv_common.testing``) is test support, so its imports are test dependencies.
+A package's tests never import the workspace's own ``test/`` helpers: ``colcon test``
+runs a package without them.
 """
 
 from __future__ import annotations
@@ -55,10 +57,8 @@ KEYS = {
 }
 # keys the public rosdep rules do not define (rosdep.yaml in the repository does)
 LOCAL_KEYS = {'python3-mcap', 'python3-dask', 'python3-distributed', 'python3-zstandard'}
-# the workspace's shared test helpers (test/ at the root, on pytest's path); not packages
-ROOT_TEST_MODULES = ({p.stem for p in (WS / 'test').glob('*.py')} | {'conftest'}
-                     | {p.stem for p in SRC.glob('*/test/*.py')
-                        if not p.stem.startswith('test_')})
+# the workspace's own test helpers (test/ at the root): for the root tests only
+ROOT_TEST_MODULES = {p.stem for p in (WS / 'test').glob('*.py')} | {'conftest'}
 
 
 # workspace dependencies a package needs at run time without importing them
@@ -107,7 +107,8 @@ def _sources(pkg: Path) -> tuple[list[Path], list[Path]]:
         rel = f.relative_to(pkg)
         if rel.name == 'setup.py' or rel.parts[0] in ('build', 'install'):
             continue
-        (tests if rel.parts[0] == 'test' else code).append(f)
+        is_test = rel.parts[0] == 'test' or rel.parts[:2] == (pkg.name, 'testing')
+        (tests if is_test else code).append(f)
     return code, tests
 
 
@@ -122,7 +123,12 @@ def _missing(pkg: Path) -> list[str]:
             for mod in sorted(_imports(f)):
                 if _stdlib(mod) or mod == pkg.name:
                     continue
-                if kind == 'test_depend' and (mod in local or mod in ROOT_TEST_MODULES):
+                if kind == 'test_depend' and mod in local:
+                    continue
+                if kind == 'test_depend' and mod in ROOT_TEST_MODULES:
+                    problems.append(f'{f.relative_to(pkg.parent)}: imports the workspace\'s '
+                                    f'test helper {mod!r}; expected auv_common.testing '
+                                    '(colcon test runs a package without the root test/)')
                     continue
                 if mod in workspace:
                     key = mod

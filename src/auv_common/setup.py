@@ -22,5 +22,9 @@ setup(
         'console_scripts': [
             'graph_container = auv_common.ros.main:container_main',
         ],
+        # DDS isolation for every pytest run in the workspace (auv_common.testing.plugin)
+        'pytest11': [
+            'auv_dds_isolation = auv_common.testing.plugin',
+        ],
     },
 )

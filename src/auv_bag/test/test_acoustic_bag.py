@@ -5,19 +5,12 @@ mcap_ros2 and rosbags decode them from that text alone (what Foxglove and ros2 b
 a recording).
 """
 
-from pathlib import Path
 import random
-import sys
 
 from auv_common.core import acoustic as A
+from auv_common.testing.acoustic_samples import delivery_msg, random_delivery
+from auv_common.testing.proc import to_plain
 import pytest
-
-_ROOT = Path(__file__).resolve().parents[3]
-sys.path.insert(0, str(_ROOT / 'src' / 'auv_common' / 'test'))  # the message samples
-sys.path.insert(0, str(_ROOT / 'test'))                          # project test helpers
-# must follow the sys.path set-up above, so it cannot take its sorted place
-from acoustic_samples import delivery_msg, random_delivery  # noqa: E402,I100
-from proc_utils import to_plain  # noqa: E402
 
 DELIVERY = 'auv_interfaces/msg/AcousticDelivery'
 

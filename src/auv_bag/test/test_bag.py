@@ -6,10 +6,8 @@ our BagReader, with ``mcap_ros2`` (decoding from the schema stored in the file) 
 ``rosbags`` (reading the folder as rosbag2 does), and compared field by field.
 """
 
-from pathlib import Path
 import shutil
 import struct
-import sys
 
 from auv_bag import schema
 from auv_bag.base import BagError
@@ -18,6 +16,7 @@ from auv_bag.reader import BagReader
 from auv_bag.rewrite import rewrite_bag
 from auv_bag.serialize import raw_string, serialize
 from auv_bag.writer import BagWriter, ZSTD_LEVELS
+from auv_common.testing.proc import to_plain
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import Pose, PoseArray
@@ -30,9 +29,6 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 import yaml
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[3] / 'test'))   # test helpers
-# must follow the sys.path set-up above, so it cannot take its sorted place
-from proc_utils import to_plain  # noqa: E402,I100
 
 T0 = 1_700_000_000_000_000_000          # log times, ns
 LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,

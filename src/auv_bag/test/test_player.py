@@ -7,17 +7,13 @@ the inter-message gaps must be the recorded ones divided by the rate, within a r
 """
 
 import os
-from pathlib import Path
 import signal
 import statistics
-import sys
 
+from auv_common.testing.proc import (ros_env, stop_process, unique_domain_id,
+                                     wait_for_output, ws_executable)
 import pytest
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[3] / 'test'))   # test helpers
-# must follow the sys.path set-up above, so it cannot take its sorted place
-from proc_utils import (process_manager, ros_env, stop_process,  # noqa: E402,F401,I100
-                        unique_domain_id, wait_for_output, ws_executable)
 
 pytestmark = pytest.mark.graph
 

@@ -9,21 +9,17 @@ our BagReader, and compared field by field with what was published.
 """
 
 import os
-from pathlib import Path
 import signal
-import sys
 import threading
 import time
 import types
 
+from auv_common.testing.proc import (ros_context, ros_env, stop_process, to_plain,
+                                     unique_domain_id, wait_for_output, wait_until,
+                                     ws_executable)
 import pytest
 import yaml
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[3] / 'test'))   # test helpers
-# must follow the sys.path set-up above, so it cannot take its sorted place
-from proc_utils import (  # noqa: E402,F401,I100
-    process_manager, ros_context, ros_env, stop_process,
-    to_plain, unique_domain_id, wait_for_output, wait_until, ws_executable)
 
 pytestmark = pytest.mark.graph
 

@@ -20,17 +20,12 @@ from pathlib import Path
 import sys
 import time
 
+from auv_common.core.acoustic import decode_delivery, encode_delivery
+from auv_common.testing.acoustic_samples import delivery_msg, peer_deliveries
+from auv_common.testing.proc import to_plain
 import rclpy
 from rclpy.duration import Duration
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
-
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-# must follow the sys.path set-up above, so it cannot take its sorted place
-from acoustic_samples import delivery_msg, peer_deliveries  # noqa: E402,I100
-
-sys.path.insert(0, str(Path(__file__).resolve().parents[3] / 'test'))   # project test helpers
-from auv_common.core.acoustic import decode_delivery, encode_delivery  # noqa: E402
-from proc_utils import to_plain  # noqa: E402
 
 TIMEOUT = 60.0
 QOS = QoSProfile(depth=1, history=HistoryPolicy.KEEP_ALL, reliability=ReliabilityPolicy.RELIABLE)

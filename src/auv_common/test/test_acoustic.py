@@ -6,18 +6,13 @@ DDS.
 """
 
 import math
-from pathlib import Path
 import random
-import sys
 
 from auv_common.core import acoustic as A
 from auv_common.core.cdr import CdrError, Writer
+from auv_common.testing.acoustic_samples import (as_received, delivery_as_received,
+                                                 random_delivery, random_packet)
 import pytest
-
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-# must follow the sys.path set-up above, so it cannot take its sorted place
-from acoustic_samples import (  # noqa: E402,I100
-    as_received, delivery_as_received, random_delivery, random_packet)
 
 
 def test_every_field_round_trips():

@@ -15,15 +15,12 @@ from pathlib import Path
 import sys
 import time
 
+from auv_common.testing.acoustic_samples import delivery_as_received, delivery_msg, peer_deliveries
+from auv_common.testing.proc import ros_env, to_plain, unique_domain_id
 import pytest
 
 HERE = Path(__file__).resolve().parent
-sys.path.insert(0, str(HERE))
-# must follow the sys.path set-up above, so it cannot take its sorted place
-from acoustic_samples import delivery_as_received, delivery_msg, peer_deliveries  # noqa: E402,I100
 
-sys.path.insert(0, str(HERE.parents[2] / 'test'))   # project test helpers
-from proc_utils import process_manager, ros_env, to_plain, unique_domain_id  # noqa: E402,F401
 
 SEED, COUNT = 7, 25
 

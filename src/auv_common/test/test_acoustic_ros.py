@@ -12,19 +12,14 @@ built field by field, and rclpy's bytes are decoded by ours.
 import json
 from pathlib import Path
 import random
-import sys
 
 from auv_common.core import acoustic as A
-from rclpy.serialization import deserialize_message, serialize_message
-
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-# must follow the sys.path set-up above, so it cannot take its sorted place
-from acoustic_samples import (  # noqa: E402,I100
+from auv_common.testing.acoustic_samples import (
     as_received, delivery_as_received, delivery_from_msg, delivery_msg, packet_from_msg,
     packet_msg, random_delivery, random_packet)
+from auv_common.testing.proc import ros_context, unique_domain_id
+from rclpy.serialization import deserialize_message, serialize_message
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[3] / 'test'))   # project test helpers
-from proc_utils import ros_context, unique_domain_id  # noqa: E402
 
 DELIVERY = 'auv_interfaces/msg/AcousticDelivery'
 # ROS 2 Jazzy's type hash of tf2_msgs/msg/TFMessage (what every Jazzy system announces)

@@ -41,10 +41,10 @@ def test_a_claim_passed_to_a_child_outlives_the_parents_fd():
     assert probe(claim.id) == 'free'
 
 
-def test_the_lock_files_are_conftests():
-    import conftest
-    mine = conftest.unique_domain_id()               # held by this pytest process
-    assert domains.lock_dir() == __import__('pathlib').Path(conftest._LOCK_DIR)
+def test_the_lock_files_are_the_tests():
+    from auv_common.testing import domains as test_domains
+    mine = test_domains.unique_domain_id()           # held by this pytest process
+    assert domains.lock_dir() == __import__('pathlib').Path(test_domains.LOCK_DIR)
     assert domains.try_claim(mine) is None
 
 

@@ -10,17 +10,14 @@ verdicts the sweep recorded for it.
 import csv
 import json
 import math
-from pathlib import Path
 import re
 import subprocess
 import sys
 
+from auv_common.testing.proc import ros_env
 import pytest
 import yaml
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[3] / 'test'))   # test helpers
-# must follow the sys.path set-up above, so it cannot take its sorted place
-from proc_utils import ros_env  # noqa: E402,I100
 
 pytestmark = pytest.mark.graph
 CONDITIONS = [

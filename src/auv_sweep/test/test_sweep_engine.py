@@ -22,12 +22,10 @@ import subprocess
 import sys
 import time
 
+from auv_common.testing.proc import start_process
 import pytest
 import yaml
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[3] / 'test'))   # test helpers
-# must follow the sys.path set-up above, so it cannot take its sorted place
-from proc_utils import start_process  # noqa: E402,I100
 
 WS = Path(__file__).resolve().parents[3]
 CONDITIONS = WS / 'src' / 'auv_sweep' / 'config' / 'sweeps' / 'conditions' / 'formation.yaml'

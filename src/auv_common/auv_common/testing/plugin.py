@@ -1,0 +1,26 @@
+"""
+The pytest plugin ``auv_dds_isolation``: every test process on a ROS domain of its own.
+
+Registered as a ``pytest11`` entry point of auv_common (``setup.py``), so any pytest run in
+a sourced workspace loads it: ``make test`` from the root and ``colcon test`` per package
+alike.  ``-p no:auv_dds_isolation`` turns it off.  Tests that start a node graph take a
+fresh domain each from :func:`auv_common.testing.domains.unique_domain_id`.
+"""
+
+import os
+import tempfile
+
+from auv_common.testing import domains
+from auv_common.testing.proc import process_manager  # noqa: F401 (a fixture for every test)
+import pytest
+
+
+@pytest.fixture(autouse=True, scope='session')
+def _isolated_dds():
+    """Set this process's domain, localhost-only discovery, a temp ROS log dir, Agg."""
+    os.environ['ROS_DOMAIN_ID'] = str(domains.SESSION_DOMAIN)
+    os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+    os.environ.pop('ROS_STATIC_PEERS', None)
+    os.environ.setdefault('ROS_LOG_DIR', tempfile.mkdtemp(prefix='auv-roslog-'))
+    os.environ.setdefault('MPLBACKEND', 'Agg')
+    yield
