@@ -3,7 +3,8 @@
     auv_common                      the graph runtime (core + ros)
     auv_dynamics_sim                the vehicle model and its simulator
     auv_lq_controller               designed on that model (imports auv_dynamics_sim)
-    formation_planner, target_sim   the guidance and the world
+    formation_planner, target_sim,  the guidance, the world and the water between the
+    auv_acomms                      vehicles (the acoustic channel)
     auv_bag                         bag I/O, recorder, player
     auv_analysis                    metrics and figures of runs and bags
     auv_bringup                     scenarios, the runner, node parameters, launchers
@@ -23,12 +24,13 @@ ALLOWED = {
     'auv_lq_controller': {'auv_common', 'auv_dynamics_sim'},
     'formation_planner': {'auv_common'},
     'target_sim': {'auv_common'},
+    'auv_acomms': {'auv_common'},
     'auv_bag': {'auv_common'},
     'auv_analysis': {'auv_common', 'auv_bag', 'formation_planner'},
     'auv_bringup': {'auv_common', 'auv_dynamics_sim', 'auv_lq_controller', 'formation_planner',
-                    'target_sim', 'auv_bag', 'auv_analysis'},
+                    'target_sim', 'auv_acomms', 'auv_bag', 'auv_analysis'},
     'auv_sweep': {'auv_common', 'auv_bag', 'auv_analysis', 'auv_bringup', 'auv_dynamics_sim',
-                  'auv_lq_controller', 'formation_planner', 'target_sim'},
+                  'auv_lq_controller', 'formation_planner', 'target_sim', 'auv_acomms'},
     'auv_cli': {'auv_common', 'auv_bag', 'auv_analysis', 'auv_bringup', 'auv_sweep'},
 }
 

@@ -36,12 +36,13 @@ from dataclasses import dataclass
 import math
 import struct
 
-from auv_common.core.cdr import CdrError, Reader, Record, Writer
+from auv_common.core.cdr import CdrError, ENCAPSULATION, Reader, Record, Writer
 
 __all__ = [
     'MODE_SEARCH', 'MODE_TRACK', 'NO_LEAD', 'TargetFields', 'Packet', 'Delivery',
     'encode_packet', 'decode_packet', 'encode_delivery', 'decode_delivery',
-    'write_packet', 'read_packet', 'CdrError', 'MIN_PACKET_SIZE',
+    'write_packet', 'read_packet', 'packet_body', 'splice_delivery', 'CdrError',
+    'MIN_PACKET_SIZE',
 ]
 
 MODE_SEARCH = 0
@@ -241,6 +242,44 @@ def encode_delivery(stamp_ns: int, receiver: int, packets, frame_id: str = 'map'
     except struct.error as exc:
         raise ValueError(f'AcousticDelivery to receiver {receiver}: {exc}') from None
     return w.getvalue()
+
+
+def packet_body(buf) -> bytes:
+    """Strip a serialized AcousticPacket of its 4-byte header (for :func:`splice_delivery`)."""
+    return bytes(buf[4:])
+
+
+def splice_delivery(stamp_ns: int, receiver: int, bodies, frame_id: str = 'map') -> bytes:
+    """
+    Serialize an AcousticDelivery of packets that are serialized already.
+
+    ``bodies``: each packet's CDR without its encapsulation header (:func:`packet_body`).
+    CDR aligns every field to its size from the start of the body, at most to 8 bytes, so
+    a packet serialized on its own has the same bytes inside a delivery wherever it
+    starts 8-aligned; with the ``'map'`` frame ids the delivery's packets start at body
+    offset 24 and each is 360 bytes, so the delivery is its head and the bodies
+    concatenated (the same message as :func:`encode_delivery`, without decoding or
+    encoding a packet).  Any other layout is decoded and written field by field.
+    """
+    w = Writer()
+    try:
+        _write_header(w, stamp_ns, frame_id)
+        w.u16(receiver)
+        bodies = list(bodies)
+        w.sequence(len(bodies))
+    except struct.error as exc:
+        raise ValueError(f'AcousticDelivery to receiver {receiver}: {exc}') from None
+    if w.offset() % 8 == 0 and all(len(b) % 8 == 0 for b in bodies):
+        return w.getvalue() + b''.join(bodies)
+    for b in bodies:
+        write_packet(w, decode_packet(ENCAPSULATION + bytes(b)), _frame_of(b))
+    return w.getvalue()
+
+
+def _frame_of(body) -> str:
+    r = Reader(ENCAPSULATION + bytes(body))
+    _read_stamp(r)
+    return r.string()
 
 
 def _read_delivery(r: Reader) -> Delivery:

@@ -1,0 +1,1 @@
+"""The acoustic channel: one authoritative model of the water between the vehicles."""
