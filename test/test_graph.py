@@ -59,9 +59,10 @@ def test_run_completes_and_reports_progress(run1):
     assert {'waiting', 'running'} <= set(run1.probe.status)
     expected = {f'/auv{i}/{n}' for i in range(N_VEH)
                 for n in ('dynamics_sim', 'lq_controller', 'formation_planner')}
-    assert expected | {'/target_sim', '/sim_clock', '/graph_test_probe'} <= run1.probe.ready
-    assert 'all 10 nodes ready' in run1.clock_proc.stdout_text() or \
-        'all 11 nodes ready' in run1.clock_proc.stdout_text()
+    assert expected | {'/target_sim', '/acoustic_channel', '/sim_clock',
+                       '/graph_test_probe'} <= run1.probe.ready
+    assert 'all 11 nodes ready' in run1.clock_proc.stdout_text() or \
+        'all 12 nodes ready' in run1.clock_proc.stdout_text()
 
 
 def test_topics_and_types(run1):
@@ -80,7 +81,8 @@ def test_topics_and_types(run1):
             f'/auv{i}/lq/gain': 'std_msgs/msg/Float64MultiArray',
             f'/auv{i}/lq/operating_point': 'std_msgs/msg/Float64MultiArray',
             f'/auv{i}/formation/markers': 'visualization_msgs/msg/MarkerArray',
-            f'/acomms/auv{i}/state': 'auv_interfaces/msg/AcousticPacket'})
+            f'/acomms/auv{i}/state': 'auv_interfaces/msg/AcousticPacket',
+            f'/acomms/auv{i}/delivery': 'auv_interfaces/msg/AcousticDelivery'})
     assert not any(t.endswith('/target') and t.startswith('/acomms') for t in types)
     for topic, typ in want.items():
         assert types.get(topic) == [typ], (topic, types.get(topic))
@@ -150,12 +152,16 @@ def test_gain_published_once_with_layout(run1):
 def test_diagnostics_published(run1):
     names = {s.name for a in run1.probe.diagnostics for s in a.status}
     assert {'/auv0/dynamics_sim', '/auv1/lq_controller', '/auv2/formation_planner',
-            '/target_sim', '/sim_clock'} <= names
+            '/target_sim', '/acoustic_channel', '/sim_clock'} <= names
     st = [s for a in run1.probe.diagnostics for s in a.status
           if s.name == '/auv0/formation_planner'][-1]
     values = {kv.key: kv.value for kv in st.values}
     assert values['stale_inputs'] == '0' and 'lockstep' in st.message
-    # per-link acoustic counters: what auv0 heard of auv1 and auv2 (perfect links)
+    assert int(values['acomms_heard']) > 200 and values['acomms_peers'] == '2'
+    # per-link acoustic counters of the channel node: what auv0 heard of auv1 and auv2
+    st = [s for a in run1.probe.diagnostics for s in a.status
+          if s.name == '/acoustic_channel'][-1]
+    values = {kv.key: kv.value for kv in st.values}
     for j in (1, 2):
         sent = int(values[f'link {j}->0 sent'])
         assert sent > 100

@@ -14,6 +14,7 @@
   <exec_depend>auv_dynamics_sim</exec_depend>
   <exec_depend>auv_lq_controller</exec_depend>
   <exec_depend>formation_planner</exec_depend>
+  <exec_depend>auv_acomms</exec_depend>
   <exec_depend>target_sim</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>

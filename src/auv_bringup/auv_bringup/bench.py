@@ -119,7 +119,7 @@ def main(argv=None) -> int:
     print(f'| monolithic runner, {sc.n_vehicles} vehicles, one process | {runner_rtf:.0f} | '
           f'{1e3 / results["runner"]["steps_per_s"]:.3f} | |')
     for g in results['graph']:
-        where = (f'{3 * g["vehicles"] + 2} processes' if g['layout'] == 'processes'
+        where = (f'{3 * g["vehicles"] + 3} processes' if g['layout'] == 'processes'
                  else 'all nodes in one process')
         print(f'| node graph, {g["vehicles"]} vehicles ({where}) | '
               f'{g["real_time_factor"]:.1f} | {g["wall_per_step_ms"]:.2f} | '

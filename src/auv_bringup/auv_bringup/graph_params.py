@@ -2,9 +2,9 @@
 
 :func:`node_flat_params` is the one place where scenario keys become the flat
 parameter dicts of the nodes (``/auvN/dynamics_sim``, ``/auvN/lq_controller``,
-``/auvN/formation_planner``, ``/target_sim``, ``/sim_clock``). The node graph gets them
-through a ROS 2 parameter file (:func:`write_params`); the monolithic runner passes the
-very same dicts through the same ``params.build`` functions the nodes call
+``/auvN/formation_planner``, ``/target_sim``, ``/acoustic_channel``, ``/sim_clock``).
+The node graph gets them through a ROS 2 parameter file (:func:`write_params`); the
+monolithic runner passes the very same dicts through the same ``params.build`` functions the nodes call
 (:func:`build_configs`), so the graph and the runner are configured identically by
 construction. Pure module (no ROS imports).
 """
@@ -21,6 +21,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
+from auv_acomms import params as acomms_params
 from auv_bringup.scenario import Scenario, ScenarioError, cli_overrides, load_scenario
 from auv_dynamics_sim import params as dyn_params
 from auv_common.core import topics as T
@@ -53,7 +54,7 @@ class RunConfig:
     W: float
     track_slots: np.ndarray           # (N, 2)
     search_slots: np.ndarray          # (N, 2)
-    channels: tuple = ()              # ChannelConfig per receiving vehicle
+    channels: tuple = ()              # auv_acomms ChannelConfig per receiving vehicle
     failures: tuple = ()              # validated scenario failures (dicts)
     current: object = None            # CurrentConfig of the dynamics (the same for all)
 
@@ -149,14 +150,17 @@ def node_flat_params(sc: Scenario, mode: str = 'lockstep', rtf: float = 1.0) -> 
                      d['estimator'])
     a, p = d['acomms'], d['peers']
     links = {
-        'seed': sc.seed, 'peer_timeout': p['lost_timeout'], 'stale_timeout': p['stale_timeout'],
-        'startup_grace': p['startup_grace'], 'slot_policy': p['slot_policy'],
-        'acomms_enabled': a['enabled'], 'acomms_sound_speed': a['sound_speed'],
-        'acomms_modem_latency': a['modem_latency'],
-        'acomms_max_range': a['max_range'] if math.isfinite(a['max_range']) else 0.0,
-        'acomms_loss_prob': a['loss_prob'], 'acomms_loss_range_exponent':
-            a['loss_range_exponent'], 'acomms_min_interval': a['min_interval'],
-        'acomms_max_bytes': a['max_bytes'], 'acomms_oversize': a['oversize']}
+        'peer_timeout': p['lost_timeout'], 'stale_timeout': p['stale_timeout'],
+        'startup_grace': p['startup_grace'], 'slot_policy': p['slot_policy']}
+    water_links = {
+        'enabled': a['enabled'], 'sound_speed': a['sound_speed'],
+        'modem_latency': a['modem_latency'],
+        'max_range': a['max_range'] if math.isfinite(a['max_range']) else 0.0,
+        'loss_prob': a['loss_prob'], 'loss_range_exponent': a['loss_range_exponent'],
+        'min_interval': a['min_interval'], 'max_bytes': a['max_bytes'],
+        'oversize': a['oversize'], 'bit_rate': a['bit_rate'],
+        'half_duplex': a['half_duplex'], 'tx_jitter': a['tx_jitter'],
+        'tdma_slot': a['tdma_slot'], 'tdma_guard': a['tdma_guard']}
     search, track = formations(sc)
     x0 = initial_states(sc)
     vehicle = {'params_file': str(vehicle_params_path(sc)), 'profile': d['vehicle']['profile'],
@@ -201,6 +205,7 @@ def node_flat_params(sc: Scenario, mode: str = 'lockstep', rtf: float = 1.0) -> 
         'detection_radius': s['detection_radius'], 'range_noise_std': s['range_noise_std'],
         'bearing_noise_std': math.radians(s['bearing_noise_std_deg']),
         'p_detect': s['p_detect'], 'ping_interval_steps': s['ping_interval']}
+    out['/acoustic_channel'] = {**common, 'n_vehicles': n, 'seed': sc.seed, **water_links}
     out['/sim_clock'] = {**common, 'n_steps': sc.n_steps, 'n_vehicles': n, 'rtf': float(rtf),
                          **water}          # it publishes the dynamics' current
     specs = _specs()
@@ -211,6 +216,7 @@ def node_flat_params(sc: Scenario, mode: str = 'lockstep', rtf: float = 1.0) -> 
 def _specs() -> dict[str, list[ParamSpec]]:
     return {'dynamics_sim': dyn_params.SPECS, 'lq_controller': ctrl_params.SPECS,
             'formation_planner': plan_params.SPECS, 'target_sim': tgt_params.SPECS,
+            'acoustic_channel': acomms_params.SPECS,
             'sim_clock': dyn_params.CLOCK_SPECS}
 
 
@@ -226,8 +232,7 @@ def build_configs(sc: Scenario) -> RunConfig:
                   for i in range(n))
     plans = tuple(plan_params.build(flat[f'/auv{i}/formation_planner'],
                                     f'/auv{i}/formation_planner') for i in range(n))
-    chans = tuple(plan_params.build_channel(flat[f'/auv{i}/formation_planner'],
-                                            f'/auv{i}/formation_planner') for i in range(n))
+    chans = (acomms_params.build(flat['/acoustic_channel'], '/acoustic_channel'),) * n
     tgt = tgt_params.build(flat['/target_sim'], '/target_sim')
     target, sonar, seed = tgt.target, tgt.sonar, tgt.seed
     current = dyn_params.build_current(flat['/auv0/dynamics_sim'], '/auv0/dynamics_sim')
@@ -262,6 +267,7 @@ def graph_nodes(n_vehicles: int, record: bool = True) -> list[NodeEntry]:
     out = [NodeEntry(pkg, exe, f'/auv{i}', exe)
            for i in range(n_vehicles) for pkg, exe in NODES_PER_VEHICLE]
     out.append(NodeEntry('target_sim', 'target_sim', '/', 'target_sim'))
+    out.append(NodeEntry('auv_acomms', 'acoustic_channel', '/', 'acoustic_channel'))
     if record:
         out.append(NodeEntry(RECORDER[0], RECORDER[1], '/', 'recorder'))
     out.append(NodeEntry('auv_dynamics_sim', 'sim_clock', '/', 'sim_clock'))

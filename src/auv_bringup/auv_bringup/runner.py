@@ -6,8 +6,13 @@ sonar from the current states, planners with what they heard of the others at st
 controllers, then one RK4 step of every vehicle and of the target.
 
 What planner i hears goes through its receiver's
-:class:`~formation_planner.acomms.AcousticChannel` (scenario ``acomms``; disabled =
-perfect links: exactly the step k-1 messages, as without a channel).  Scenario
+:class:`~auv_acomms.channel.AcousticChannel` (scenario ``acomms``; disabled = perfect
+links: exactly the step k-1 packets, as without a channel), as the ``acoustic_channel``
+node does it: every vehicle's packet of step k-1 (an
+:class:`~auv_common.core.acoustic.Packet`, with ``wire`` the bytes the planner node
+publishes, decoded) goes to every receiver's ``deliver`` at step k with the receiver's
+position at ``t_k``; what it delivers updates the receiver's newest packet of each sender,
+which is what the planner gets as ``peers``.  Scenario
 ``failures``: from ``t`` a vehicle's planner and controller stop (it publishes nothing,
 so nobody hears it; its hull drifts with zero thrust and rudder, or its state freezes,
 ``motion``), until ``rejoin``, when its planner restarts fresh (new planner and an empty
@@ -86,7 +91,8 @@ class _Run:
         from auv_bringup.graph_params import build_configs
         from auv_dynamics_sim.current import CurrentField
         from auv_lq_controller.lq import LQTracker
-        from formation_planner.acomms import AcousticChannel
+        from auv_acomms.channel import AcousticChannel
+        from formation_planner.conversions import PacketCodec
         from formation_planner.planner import FormationPlanner
         from target_sim.motion import TargetModel
         from target_sim.sonar import SonarModel
@@ -105,6 +111,9 @@ class _Run:
         self.planners = [self.new_planner(i) for i in range(nv)]
         self.trackers = [LQTracker(cfg.controllers[i], cfg.vehicle_params) for i in range(nv)]
         self.channels = [AcousticChannel(cfg.channels[i], i) for i in range(nv)]
+        self.known: list[dict] = [{} for _ in range(nv)]   # receiver -> {sender: PeerMessage}
+        self.codec = PacketCodec(sc.dt)
+        self.dt_ns = self.codec.stamps.dt_ns
         self.T = np.zeros(n)
         self.X = np.zeros((n, nv, 6))
         self.TAU = np.zeros((n, nv, 2))
@@ -142,9 +151,13 @@ class _Run:
         up = np.nonzero(self.ALIVE[k])[0]
         self.LEAD[k] = self.LEADS[k, up[0]] if len(up) else (self.LEAD[k - 1] if k else 0)
         self._integrate(k, t)
-        # what the others receive at step k+1: each packet as it leaves the wire, once
-        W = self.W
-        self.heard = {j: W.peer(m) for j, m in sent.items()} if W else sent
+        # what the channel gets at step k+1: each packet as it leaves the wire, once
+        ns, pc = k * self.dt_ns, self.codec
+        if self.W:
+            from auv_common.core.acoustic import decode_packet
+            self.heard = {j: decode_packet(pc.encode(ns, m)) for j, m in sent.items()}
+        else:
+            self.heard = {j: pc.packet(ns, m) for j, m in sent.items()}
 
     def _vehicle_up(self, k: int, t: float, i: int) -> bool:
         """Is vehicle i up at step k?  A down one keeps its last row; a vehicle back from a
@@ -162,6 +175,7 @@ class _Run:
         elif k > 0 and not self.ALIVE[k - 1, i]:
             self.planners[i] = self.new_planner(i)
             self.channels[i].reset()
+            self.known[i] = {}
             self.events.append((t, i, 'vehicle back: planner restarted, controller resumed'))
         return up
 
@@ -173,8 +187,14 @@ class _Run:
         contacts = self.sonar.measure(k, t, i, xw[3], xw[4], xw[5], xt, yt)
         if W:
             contacts = W.contacts(contacts, t)      # /auvN/sonar/contacts
-        raw = {j: m for j, m in self.heard.items() if j != i}
-        peers = self.channels[i].receive(k, t, (xw[3], xw[4]), raw)
+        known = self.known[i]
+        new = self.channels[i].deliver(k, t, (xw[3], xw[4]), self.heard)
+        if new:
+            known = dict(known)
+            for p in new:
+                known[p.sender] = self.codec.peer(p)
+            self.known[i] = known = {j: known[j] for j in sorted(known)}
+        peers = known
         out = self.planners[i].step(t, xw, contacts, peers)
         tr = self.trackers[i]
         tau = tr.step(t, xw, W.reference(out.x_ref) if W else out.x_ref)

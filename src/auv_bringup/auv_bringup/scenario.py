@@ -276,7 +276,8 @@ SCHEMA: dict[str, dict[str, tuple]] = {
         'p_detect': (_prob, 1.0),
         'ping_interval': (_int_pos, 1),
     },
-    # acoustic channel between every pair of vehicles (formation_planner.acomms)
+    # acoustic channel between every pair of vehicles (auv_acomms, the acoustic_channel
+    # node; the medium keys bit_rate .. tdma are off by default)
     'acomms': {
         'enabled': (_bool, False),             # false: perfect links (the thesis)
         'sound_speed': (_pos, 1500.0),         # m/s
@@ -287,6 +288,11 @@ SCHEMA: dict[str, dict[str, tuple]] = {
         'min_interval': (_nonneg, 0.0),        # s between one sender's messages (modem rate)
         'max_bytes': (_int_nonneg, 0),         # bytes per message, 0 = unlimited
         'oversize': (_choice('truncate', 'drop'), 'truncate'),
+        'bit_rate': (_nonneg, 0.0),            # bit/s: frames last 8 size / rate; 0 = none
+        'half_duplex': (_bool, False),         # deaf while sending; overlaps collide
+        'tx_jitter': (_nonneg, 0.0),           # s, uniform random start delay of a frame
+        'tdma_slot': (_nonneg, 0.0),           # s per vehicle, index order; 0 = no TDMA
+        'tdma_guard': (_nonneg, 0.0),          # s silent at the end of each slot
     },
     # the water (auv_dynamics_sim.current): map frame, direction the water moves toward,
     # counter-clockwise from x; applied by the dynamics of every vehicle, not to the target

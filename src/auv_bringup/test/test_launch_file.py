@@ -32,7 +32,8 @@ def test_node_list_is_the_launchers(launch_module, tmp_path):
     lines = (out / 'nodes.txt').read_text().split('\n')[:-1]
     assert [f"{n['package']} {n['executable']} {n['namespace'] or '/'} {n['name']}"
             for n in nodes] == lines
-    assert len(nodes) == 5 * 3 + 3 and nodes[-1]['executable'] == 'sim_clock'
+    assert len(nodes) == 5 * 3 + 4 and nodes[-1]['executable'] == 'sim_clock'
+    assert 'auv_acomms acoustic_channel / acoustic_channel' in lines
     assert {tuple(n['parameters']) for n in nodes} == {(str(out / 'params.yaml'),)}
     text = (out / 'params.yaml').read_text()
     assert 'n_steps: 600' in text and '/auv4/formation_planner' in text

@@ -6,8 +6,9 @@ import pytest
 
 from auv_bringup.graph_params import build_configs, node_flat_params
 from auv_bringup.scenario import ScenarioError, load_scenario, loss_free_age
+from auv_acomms import params as acomms_params
+from auv_acomms.channel import ChannelConfig
 from formation_planner import params as plan_params
-from formation_planner.acomms import ChannelConfig
 
 
 def test_defaults_are_perfect_links_and_no_failures():
@@ -15,51 +16,61 @@ def test_defaults_are_perfect_links_and_no_failures():
     a, p = sc.data['acomms'], sc.data['peers']
     assert a == {'enabled': False, 'sound_speed': 1500.0, 'modem_latency': 0.0,
                  'max_range': math.inf, 'loss_prob': 0.0, 'loss_range_exponent': 0.0,
-                 'min_interval': 0.0, 'max_bytes': 0, 'oversize': 'truncate'}
+                 'min_interval': 0.0, 'max_bytes': 0, 'oversize': 'truncate',
+                 'bit_rate': 0.0, 'half_duplex': False, 'tx_jitter': 0.0, 'tdma_slot': 0.0,
+                 'tdma_guard': 0.0}
     assert p == {'stale_timeout': 2.0, 'lost_timeout': 6.0, 'startup_grace': 6.0,
                  'slot_policy': 'nearest'}
     assert sc.data['failures'] == []
     cfg = build_configs(sc)
-    assert cfg.channels[1] == ChannelConfig(seed=1, dt=0.05)
+    assert cfg.channels[1] == ChannelConfig(seed=1, dt=0.05, n_vehicles=3)
     assert (cfg.planners[1].stale_timeout, cfg.planners[1].peer_timeout,
             cfg.planners[1].startup_grace, cfg.planners[1].slot_policy) == \
         (2.0, 6.0, 6.0, 'nearest')
 
 
-def test_acomms_and_peers_reach_the_planner_node_parameters():
+def test_acomms_reach_the_channel_node_and_peers_the_planner_node_parameters():
     sc = load_scenario('scenario1', overrides={
         'acomms': {'enabled': True, 'loss_prob': 0.3, 'modem_latency': 2.0,
                    'max_range': 500, 'loss_range_exponent': 2, 'min_interval': 3.2,
-                   'max_bytes': 32, 'oversize': 'drop'},
+                   'max_bytes': 32, 'oversize': 'drop', 'bit_rate': 80,
+                   'half_duplex': True, 'tdma_slot': 4.0, 'tdma_guard': 0.5},
         'peers': {'stale_timeout': 6.0, 'lost_timeout': 15.0, 'slot_policy': 'index'}})
-    flat = node_flat_params(sc)['/auv2/formation_planner']
-    assert flat['acomms_enabled'] is True and flat['acomms_max_range'] == 500.0
-    assert isinstance(flat['acomms_loss_range_exponent'], float)     # ints coerced
-    assert (flat['peer_timeout'], flat['stale_timeout'], flat['startup_grace']) == \
+    flat = node_flat_params(sc)
+    plan, chan = flat['/auv2/formation_planner'], flat['/acoustic_channel']
+    assert not any(k.startswith('acomms') for k in plan)
+    assert chan['enabled'] is True and chan['max_range'] == 500.0
+    assert isinstance(chan['loss_range_exponent'], float)     # ints coerced
+    assert (plan['peer_timeout'], plan['stale_timeout'], plan['startup_grace']) == \
         (15.0, 6.0, 15.0)
-    ch = plan_params.build_channel(flat, '/auv2/formation_planner')
+    ch = acomms_params.build(chan, '/acoustic_channel')
     assert ch == ChannelConfig(enabled=True, sound_speed=1500.0, modem_latency=2.0,
                                max_range=500.0, loss_prob=0.3, loss_range_exponent=2.0,
                                min_interval=3.2, max_bytes=32, oversize='drop', seed=1,
-                               dt=0.05)
+                               dt=0.05, bit_rate=80.0, half_duplex=True, tdma_slot=4.0,
+                               tdma_guard=0.5, n_vehicles=3)
+    assert build_configs(sc).channels == (ch,) * 3
     assert build_configs(sc).planners[2].slot_policy == 'index'
     # unlimited range travels as 0.0 (a ROS double cannot be .inf in every params parser)
-    flat = node_flat_params(load_scenario('scenario1'))['/auv0/formation_planner']
-    assert flat['acomms_max_range'] == 0.0
-    assert plan_params.build_channel(flat).max_range == math.inf
+    chan = node_flat_params(load_scenario('scenario1'))['/acoustic_channel']
+    assert chan['max_range'] == 0.0
+    assert acomms_params.build(chan).max_range == math.inf
 
 
-def test_build_channel_errors_name_the_parameter():
-    flat = node_flat_params(load_scenario('scenario1'))['/auv0/formation_planner']
-    with pytest.raises(ValueError, match='/auv0/formation_planner: parameter '
-                                         'acomms_loss_prob: expected <= 1.0'):
-        plan_params.build_channel({**flat, 'acomms_loss_prob': 1.5}, '/auv0/formation_planner')
-    with pytest.raises(ValueError, match='parameter acomms_max_bytes: expected an integer'):
-        plan_params.build_channel({**flat, 'acomms_max_bytes': 32.0})
+def test_channel_parameter_errors_name_the_parameter():
+    flat = node_flat_params(load_scenario('scenario1'))['/acoustic_channel']
+    with pytest.raises(ValueError, match='/acoustic_channel: parameter '
+                                         'loss_prob: expected <= 1.0'):
+        acomms_params.build({**flat, 'loss_prob': 1.5}, '/acoustic_channel')
+    with pytest.raises(ValueError, match='parameter max_bytes: expected an integer'):
+        acomms_params.build({**flat, 'max_bytes': 32.0})
     with pytest.raises(ValueError, match='acomms.max_range: expected a finite range'):
-        plan_params.build_channel({**flat, 'acomms_loss_range_exponent': 2.0})
+        acomms_params.build({**flat, 'loss_range_exponent': 2.0})
+    with pytest.raises(ValueError, match='acomms.bit_rate: expected a bit rate > 0'):
+        acomms_params.build({**flat, 'half_duplex': True})
+    plan = node_flat_params(load_scenario('scenario1'))['/auv0/formation_planner']
     with pytest.raises(ValueError, match='stale_timeout: expected <= peer_timeout'):
-        plan_params.build({**flat, 'stale_timeout': 9.0})
+        plan_params.build({**plan, 'stale_timeout': 9.0})
 
 
 @pytest.mark.parametrize('overrides, key, found', [

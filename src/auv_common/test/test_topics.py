@@ -9,11 +9,13 @@ ROOT = Path(__file__).resolve().parents[3]
 
 def test_consumers_of_each_lockstep_topic():
     assert T.consumers('odom', 2) == ['/auv2/lq_controller', '/auv2/formation_planner',
-                                      '/target_sim', '/sim_clock']
-    assert T.consumers('odom', 2, lockstep=False) == ['/auv2/lq_controller',
-                                                      '/auv2/formation_planner', '/target_sim']
+                                      '/target_sim', '/acoustic_channel', '/sim_clock']
+    assert T.consumers('odom', 2, lockstep=False) == [
+        '/auv2/lq_controller', '/auv2/formation_planner', '/target_sim', '/acoustic_channel']
     assert T.consumers('cmd', 0) == ['/auv0/dynamics_sim', '/sim_clock']
-    assert T.consumers('packet', 1, 3) == ['/auv0/formation_planner', '/auv2/formation_planner']
+    # each packet goes to the channel alone, each delivery to its receiver alone: O(N)
+    assert T.consumers('packet', 1, 30) == ['/acoustic_channel']
+    assert T.consumers('delivery', 4, 30) == ['/auv4/formation_planner']
     assert T.consumers('contacts', 4) == ['/auv4/formation_planner']
 
 
@@ -22,11 +24,11 @@ def test_per_step_and_lockstep_topics():
     assert '/clock' in per_step and '/target/odom' in per_step
     assert '/ocean/current' in per_step and per_step.count('/ocean/current') == 1
     assert {'/auv1/odom', '/auv1/cmd', '/auv1/reference', '/auv1/sonar/contacts',
-            '/acomms/auv1/state'} <= set(per_step)
+            '/acomms/auv1/state', '/acomms/auv1/delivery'} <= set(per_step)
     assert '/auv0/mode' not in per_step and '/auv0/mode' in T.lockstep_topics(2)
     assert T.expected_nodes(1, ('/recorder',)) == [
         '/auv0/dynamics_sim', '/auv0/lq_controller', '/auv0/formation_planner',
-        '/target_sim', '/recorder']
+        '/target_sim', '/acoustic_channel', '/recorder']
 
 
 def test_interfaces_document_shows_the_table():

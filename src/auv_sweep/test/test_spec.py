@@ -92,7 +92,7 @@ def test_samples_are_seeded_stratified_and_in_range(tmp_path):
     ({'base': 'scenario1', 'grid': {'acomms.loss_prob': [0.0, 1.5]}},
      'grid.acomms.loss_prob[1]', 'a probability in [0, 1]', '1.5'),
     ({'base': 'scenario1', 'grid': {'acomms.los_prob': [0.0]}},
-     'grid.acomms.los_prob[0]', 'expected one of: enabled, loss_prob', 'unknown key'),
+     'grid.acomms.los_prob[0]', 'expected one of: bit_rate, enabled', 'unknown key'),
     ({'base': 'scenario1', 'set': {'time.duration': -1.0}},
      'set.time.duration', 'a positive number', '-1.0'),
     ({'base': 'scenario1', 'set': {'acomms.enabled': True},

@@ -30,6 +30,7 @@ import numpy as np
 from auv_common.core import acoustic as A
 from auv_common.core.codecs import (OdomCodec, PoseArrayCodec, contacts_poses,  # noqa: F401
                                     raw_contacts, wire_state)
+from auv_common.core.lockstep import RejectInput
 from formation_planner.estimator import TargetEstimate
 from formation_planner.modes import MODES, SEARCH, TRACK
 from formation_planner.planner import PeerMessage
@@ -99,6 +100,48 @@ class PacketCodec:
             raise ValueError(f'/acomms/auv{index}/state: mode expected one of '
                              f'{sorted(_CODE_MODES)}, found {p.mode}')
         return PeerMessage(index, stamp, p.state, mode, _estimate(p.target, self.stamps))
+
+    def peer(self, p: A.Packet) -> PeerMessage:
+        """Turn a decoded packet into the :class:`PeerMessage` it carries (its own stamp)."""
+        mode = _CODE_MODES.get(p.mode)
+        if mode is None:
+            raise ValueError(f'/acomms/auv{p.sender}/state: mode expected one of '
+                             f'{sorted(_CODE_MODES)}, found {p.mode}')
+        return PeerMessage(p.sender, self.stamps.to_time(p.stamp_ns), p.state, mode,
+                           _estimate(p.target, self.stamps))
+
+    def packet(self, ns: int, msg: PeerMessage) -> A.Packet:
+        """Turn ``msg`` into the packet :meth:`encode` serializes (no lead or slot)."""
+        return A.Packet(ns, msg.index, MODE_CODES[msg.mode], A.NO_LEAD, 0, (0.0, 0.0),
+                        tuple(float(v) for v in msg.state),
+                        _target_fields(msg.target, self.stamps))
+
+
+def delivery_peers(codec: PacketCodec, index: int, n_vehicles: int, buf: bytes,
+                   covariance_defect) -> list:
+    """
+    Decode ``/acomms/auvN/delivery`` of receiver ``index``: ``[(sender, PeerMessage)]``.
+
+    Raises :class:`~auv_common.core.lockstep.RejectInput` for a delivery to another
+    receiver (``receiver``), a packet of the receiver itself or of no vehicle (``sender``),
+    an unknown mode code (``malformed``) or an unusable covariance (its defect).
+    """
+    d = A.decode_delivery(buf)
+    if d.receiver != index:
+        raise RejectInput('receiver')
+    out = []
+    for p in d.packets:
+        if p.sender == index or p.sender >= n_vehicles:
+            raise RejectInput('sender')
+        if p.mode not in _CODE_MODES:
+            raise RejectInput('malformed')
+        m = codec.peer(p)
+        est = m.target
+        defect = None if est is None or est.cov is None else covariance_defect(est.cov)
+        if defect:
+            raise RejectInput(defect)
+        out.append((p.sender, m))
+    return out
 
 
 def packet_numbers(buf: bytes) -> list:

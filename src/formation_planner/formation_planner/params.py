@@ -10,10 +10,8 @@ empty array builds the default shape from the spacings (``search_triangle(n,
 search_along, search_cross)``, ``line_abreast(n, track_spacing)``).  Headings in rad.
 
 Lost and late vehicles: ``stale_timeout`` (t1) and ``peer_timeout`` (t2, lost), 0 = never;
-``slot_policy``.  The acoustic channel of this vehicle's receiver (``acomms_*`` and
-``seed``, :func:`build_channel` -> :class:`~formation_planner.acomms.ChannelConfig`):
-``acomms_enabled`` false = perfect links; ``acomms_max_range`` 0 = unlimited;
-``acomms_max_bytes`` 0 = unlimited.  Guidance in a current: ``guidance`` (``lookahead`` |
+``slot_policy``.  What this vehicle hears is decided by the ``acoustic_channel`` node
+(``auv_acomms``), not here.  Guidance in a current: ``guidance`` (``lookahead`` |
 ``ilos``), ``ilos_kappa``, ``ilos_max_correction`` (:mod:`formation_planner.guidance`).
 """
 
@@ -68,24 +66,6 @@ SPECS = [
     ParamSpec('slot_policy', 'index', 'slot re-assignment when the alive set changes: index '
               '(thesis: slots 1, 2, ... in index order) or nearest (compact set or its '
               'mirror, least displacement)', choices=('index', 'nearest')),
-    ParamSpec('seed', 0, 'scenario seed (acoustic channel loss draws)', min=0),
-    ParamSpec('acomms_enabled', False, 'acoustic channel model on the received /acomms '
-              'messages (false = perfect links)'),
-    ParamSpec('acomms_sound_speed', 1500.0, 'speed of sound (propagation delay)', 'm/s',
-              min=1e-3),
-    ParamSpec('acomms_modem_latency', 0.0, 'fixed modem latency added to the delay', 's',
-              min=0.0),
-    ParamSpec('acomms_max_range', 0.0, 'maximum link range (0 = unlimited)', 'm', min=0.0),
-    ParamSpec('acomms_loss_prob', 0.0, 'packet loss probability at zero range', min=0.0,
-              max=1.0),
-    ParamSpec('acomms_loss_range_exponent', 0.0, 'loss rising with range, p = p0 + (1 - p0) '
-              '(r / max_range)^e (0 = constant)', min=0.0),
-    ParamSpec('acomms_min_interval', 0.0, "minimum interval between one sender's "
-              'transmissions (modem rate; 0 = every step)', 's', min=0.0),
-    ParamSpec('acomms_max_bytes', 0, 'size limit of one transmission (0 = unlimited)',
-              'byte', min=0),
-    ParamSpec('acomms_oversize', 'truncate', 'a message over the size limit: truncate (state '
-              'only) or drop', choices=('truncate', 'drop')),
     ParamSpec('estimator_method', 'finite_difference', 'target estimator',
               choices=('finite_difference', 'kalman')),
     ParamSpec('fd_baseline', 1, 'finite difference: contacts between the two positions',
@@ -144,32 +124,4 @@ def build(flat: dict, source: str = 'formation_planner'):
     if v['index'] >= v['n_vehicles']:
         raise ValueError(f'{source}: parameter index: expected an integer in '
                          f'[0, {v["n_vehicles"] - 1}] (n_vehicles), found {v["index"]}')
-    return cfg
-
-
-def build_channel(flat: dict, source: str = 'formation_planner'):
-    """Flat dict -> :class:`~formation_planner.acomms.ChannelConfig` (validated).
-
-    The receiver of this planner node builds ``AcousticChannel(build_channel(flat),
-    index)``; ``dt`` and ``seed`` come from the same flat dict.
-
-    Raises
-    ------
-    ValueError
-        One line naming the parameter.
-    """
-    from formation_planner.acomms import ChannelConfig, validate_channel
-    v = validate_flat(SPECS, flat, source)
-    try:
-        cfg = ChannelConfig(
-            enabled=v['acomms_enabled'], sound_speed=v['acomms_sound_speed'],
-            modem_latency=v['acomms_modem_latency'],
-            max_range=v['acomms_max_range'] if v['acomms_max_range'] > 0.0 else math.inf,
-            loss_prob=v['acomms_loss_prob'],
-            loss_range_exponent=v['acomms_loss_range_exponent'],
-            min_interval=v['acomms_min_interval'], max_bytes=v['acomms_max_bytes'],
-            oversize=v['acomms_oversize'], seed=v['seed'], dt=v['dt'])
-        validate_channel(cfg)
-    except ValueError as exc:
-        raise ValueError(f'{source}: {exc}') from None
     return cfg

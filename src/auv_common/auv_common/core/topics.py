@@ -20,7 +20,7 @@ __all__ = ['Topic', 'TOPICS', 'PER_VEHICLE_NODES', 'expected_nodes', 'topic', 'c
            'SINGLETON_PRODUCERS']
 
 PER_VEHICLE_NODES = ('dynamics_sim', 'lq_controller', 'formation_planner')
-SHARED_NODES = ('/target_sim',)
+SHARED_NODES = ('/target_sim', '/acoustic_channel')
 # producers that are never restarted during a run: a second publisher with their name on
 # their topics is another graph on the same ROS domain (auv_common.core.trust)
 SINGLETON_PRODUCERS = ('/sim_clock',)
@@ -46,8 +46,8 @@ TOPICS: tuple[Topic, ...] = (
           ('every graph node',), per_step=True,
           note='t_k; lockstep: t_(k+1) after every /auvN/cmd of step k'),
     Topic('odom', '/auv{i}/odom', 'nav_msgs/msg/Odometry', 'lockstep', '/auv{i}/dynamics_sim',
-          ('/auv{i}/lq_controller', '/auv{i}/formation_planner', '/target_sim'),
-          ('/sim_clock',), per_step=True,
+          ('/auv{i}/lq_controller', '/auv{i}/formation_planner', '/target_sim',
+           '/acoustic_channel'), ('/sim_clock',), per_step=True,
           note='state x_k: pose in map, twist (u, v, r) in auvN/base_link'),
     Topic('cmd', '/auv{i}/cmd', 'sensor_msgs/msg/JointState', 'lockstep',
           '/auv{i}/lq_controller', ('/auv{i}/dynamics_sim', '/sim_clock'), per_step=True,
@@ -59,8 +59,13 @@ TOPICS: tuple[Topic, ...] = (
           '/target_sim', ('/auv{i}/formation_planner',), per_step=True,
           note='contacts in auvN/base_link every ping; empty = no detection'),
     Topic('packet', '/acomms/auv{i}/state', 'auv_interfaces/msg/AcousticPacket', 'lockstep',
-          '/auv{i}/formation_planner', ('/auv{j}/formation_planner',), per_step=True,
-          note='the acoustic packet: sender, mode, lead, slot, state, target estimate'),
+          '/auv{i}/formation_planner', ('/acoustic_channel',), per_step=True,
+          note='the acoustic packet: sender, mode, lead, slot, state, target estimate; '
+               'sent once, to the channel'),
+    Topic('delivery', '/acomms/auv{i}/delivery', 'auv_interfaces/msg/AcousticDelivery',
+          'lockstep', '/acoustic_channel', ('/auv{i}/formation_planner',), per_step=True,
+          note='what auvN hears at t_k (packets of earlier steps, each with its stamp; '
+               'possibly none): one per step'),
     Topic('target', '/target/odom', 'nav_msgs/msg/Odometry', 'lockstep', '/target_sim',
           per_step=True, note='ground truth, for analysis only'),
     Topic('current', '/ocean/current', 'geometry_msgs/msg/TwistStamped', 'lockstep',
