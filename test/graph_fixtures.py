@@ -78,6 +78,7 @@ class Probe:
     ready: set = field(default_factory=set)
     diagnostics: list = field(default_factory=list)
     clock: list = field(default_factory=list)
+    deliveries: dict = field(default_factory=dict)  # i -> [(k, AcousticDelivery bytes)]
 
     def start(self) -> None:
         import rclpy
@@ -86,6 +87,7 @@ class Probe:
         from nav_msgs.msg import Odometry
         from rclpy.context import Context
         from rosgraph_msgs.msg import Clock
+        from auv_interfaces.msg import AcousticDelivery
         from sensor_msgs.msg import JointState
         from std_msgs.msg import Float64MultiArray, String
 
@@ -107,7 +109,11 @@ class Probe:
         subs = []
         for i in range(self.n_vehicles):
             self.odom[i], self.cmd[i], self.ref[i] = [], [], []
-            self.modes[i], self.gains[i] = [], []
+            self.modes[i], self.gains[i], self.deliveries[i] = [], [], []
+            subs.append(n.create_subscription(
+                AcousticDelivery, f'/acomms/auv{i}/delivery',
+                lambda m, i=i: self.deliveries[i].append((raw_step(m, dt_ns), bytes(m))),
+                LOCKSTEP_QOS, raw=True))
             subs.append(n.create_subscription(
                 Odometry, f'/auv{i}/odom',
                 lambda m, i=i: self.odom[i].append((raw_step(m, dt_ns), odom_fields(m))),
@@ -309,8 +315,9 @@ class GraphRun:
         rtf = float(line.split('rtf ')[1].split(',')[0])
         if self.probe is not None:       # the last messages may still be in flight
             deadline = time.monotonic() + 5.0
-            while time.monotonic() < deadline and any(
-                    len(v) < self.n_steps for v in self.probe.cmd.values()):
+            while time.monotonic() < deadline and (any(
+                    len(v) < self.n_steps for v in self.probe.cmd.values())
+                    or not (self.probe.status and self.probe.status[-1].startswith('done'))):
                 time.sleep(0.02)
         return rtf
 

@@ -6,7 +6,7 @@ Parameters of the acoustic channel node: specs and builder (pure, no ROS).
 :class:`~auv_acomms.channel.AcousticChannel` each).  ``enabled`` false = perfect links;
 ``max_range`` 0 = unlimited; ``max_bytes`` 0 = unlimited; ``bit_rate`` 0 = frames take no
 time; ``tdma_slot`` 0 = no TDMA.  The scenario's ``acomms`` section becomes these
-parameters (``auv_bringup.graph_params``; ``acomms.tdma.slot`` -> ``tdma_slot``).
+parameters, key for key (``auv_bringup.graph_params``).
 """
 
 from __future__ import annotations
