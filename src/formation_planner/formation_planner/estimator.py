@@ -29,6 +29,7 @@ from dataclasses import dataclass
 import math
 
 from auv_common.core.frames import Contact  # noqa: F401 (re-exported: the planner's input)
+from auv_common.core.lockstep import covariance_defect  # noqa: F401 (re-exported)
 import numpy as np
 
 __all__ = [
@@ -389,20 +390,3 @@ class TargetEstimator:
         dt = t - t1
         heading, speed = _heading_speed(vx, vy)
         return TargetEstimate(t, x1 + vx * dt, y1 + vy * dt, heading, speed, None)
-
-
-def covariance_defect(cov) -> str | None:
-    """
-    Return why a received estimate covariance is unusable, or None.
-
-    'nan' (non-finite entries), 'bad_cov' (not symmetric positive semi-definite, to a
-    relative 1e-6 / 1e-9), or None.
-    """
-    c = np.asarray(cov, dtype=float)
-    if not np.all(np.isfinite(c)):
-        return 'nan'
-    scale = max(1.0, float(np.abs(c).max()))
-    if (np.abs(c - c.T).max() > 1e-6 * scale
-            or np.linalg.eigvalsh(0.5 * (c + c.T)).min() < -1e-9 * scale):
-        return 'bad_cov'
-    return None

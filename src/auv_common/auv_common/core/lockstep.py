@@ -24,7 +24,7 @@ from typing import Any, Callable, Iterable
 
 from auv_common.core.codecs import raw_step
 
-__all__ = ['REJECTED', 'RejectInput', 'MAX_ABS', 'FUTURE_STEPS', 'Screened', 'screen_message',
+__all__ = ['REJECTED', 'RejectInput', 'covariance_defect', 'MAX_ABS', 'FUTURE_STEPS', 'Screened', 'screen_message',
            'bad_numbers', 'raw_frame_id', 'StepInbox', 'parse_alive', 'alive_at']
 
 FUTURE_STEPS = 100_000          # lockstep: an input stamped further ahead is rejected
@@ -294,3 +294,21 @@ def alive_at(hist: dict[int, list], j: int, k: int) -> bool:
         else:
             break
     return alive
+
+
+def covariance_defect(cov) -> str | None:
+    """
+    Return why a received estimate covariance is unusable, or None (a screen check).
+
+    'nan' (non-finite entries), 'bad_cov' (not symmetric positive semi-definite, to a
+    relative 1e-6 / 1e-9), or None.
+    """
+    import numpy as np
+    c = np.asarray(cov, dtype=float)
+    if not np.all(np.isfinite(c)):
+        return 'nan'
+    scale = max(1.0, float(np.abs(c).max()))
+    if (np.abs(c - c.T).max() > 1e-6 * scale
+            or np.linalg.eigvalsh(0.5 * (c + c.T)).min() < -1e-9 * scale):
+        return 'bad_cov'
+    return None
