@@ -11,20 +11,22 @@ none), so the receiver's lockstep knows that nothing more is coming for that ste
 step of the graph carries N packets and N deliveries instead of the N (N - 1) packets of
 every planner reading every other planner (the arbiter of MOOS-IvP's ``uFldNodeComms``).
 
-Lockstep step k (docs/INTERFACES.md "Step semantics", step 3): needs ``/auvI/odom`` @
-``t_k`` of every receiver I alive at step k (its position at ``t_k``, the range of what it
-hears now) and, for ``k >= 1``, ``/acomms/auvJ/state`` @ ``t_{k-1}`` of every sender J
-alive at step k-1; then for every receiver ``AcousticChannel.deliver(k, t_k, (X, Y),
-packets)`` and publishes its delivery.  The node follows the sim clock's live set
-(``/sim/alive``): it waits for a vehicle's odometry and packet only while the vehicle is
-alive, ignores packets stamped in a sender's down interval, publishes nothing to a down
-receiver, and resets a receiver that comes back (what was in flight to it is lost, counted
-``down``), as the monolithic runner does.  Realtime: on each ``/clock`` tick, with the
+Lockstep (docs/INTERFACES.md "Step semantics", step 3): every receiver I advances on its
+own.  Its step k needs ``/auvI/odom`` @ ``t_k`` (its position at ``t_k``, the range of
+what it hears now) and, for ``k >= 1``, ``/acomms/auvJ/state`` @ ``t_{k-1}`` of every
+sender J alive at step k-1; then ``AcousticChannel.deliver(k, t_k, (X, Y), packets)`` and
+its delivery is published.  The node follows the sim clock's live set (``/sim/alive``):
+it waits for a sender's packet only while the sender is alive and ignores packets stamped
+in a sender's down interval.  A receiver whose vehicle is down gets nothing (its odometry
+stops); when it catches up (a restarted controller) it gets the deliveries of the steps
+it missed from the buffered packets (kept :data:`RETAIN_STEPS` steps; older ones count as
+not sent), so the others never wait for it.  Realtime: on each ``/clock`` tick, with the
 latest position of every receiver and the latest packet of every sender.
 
-Bad input (malformed, wrong sender or frame, NaN / Inf / absurd values, past stamps) is
-rejected and counted on ``/diagnostics``; a rejected packet counts as not sent, a rejected
-position holds the receiver's last good one.  The deliveries are spliced from the
+Bad input (malformed, wrong sender or frame, NaN / Inf / absurd values, a covariance that
+is not symmetric positive semi-definite, past stamps) is rejected and counted on
+``/diagnostics``; a rejected packet counts as not sent, a rejected position holds the
+receiver's last good one.  The deliveries are spliced from the
 packets' own bytes (:func:`auv_common.core.acoustic.splice_delivery`): a packet is decoded
 once, by its screen, never encoded again unless truncated.  Link counters go to
 ``/diagnostics`` every 50 steps: per link ``j->i`` up to 10 vehicles, per receiver
@@ -38,19 +40,17 @@ from auv_acomms.channel import AcousticChannel, total_counters
 from auv_common.core import acoustic as A
 from auv_common.core import topics as T
 from auv_common.core.codecs import odom_fields, raw_odom_state
-from auv_common.core.lockstep import bad_numbers, REJECTED, RejectInput
+from auv_common.core.lockstep import bad_numbers, covariance_defect, REJECTED, RejectInput
 from auv_common.ros.graph_node import GraphNode
 from auv_common.ros.main import main_for
 from auv_common.ros.qos import LOCKSTEP_PUB_QOS, LOCKSTEP_QOS
 from auv_interfaces.msg import AcousticDelivery, AcousticPacket
 from nav_msgs.msg import Odometry
+import numpy as np
 
 PER_LINK_DIAG_MAX = 10          # vehicles up to which /diagnostics lists every link
 _PRUNE_EVERY = 50               # steps between prunes of the packet-bytes cache
-
-
-def _packet(j: int) -> str:
-    return f'packet{j}'
+RETAIN_STEPS = 1200             # packets kept for a receiver that falls behind (steps)
 
 
 def _odom(i: int) -> str:
@@ -77,14 +77,15 @@ class AcousticChannelNode(GraphNode):
         super().__init__(node_name, P.SPECS, P.build, namespace=namespace)
         self.n_veh = n = int(self.flat['n_vehicles'])
         self.channels = [AcousticChannel(self.config, i) for i in range(n)]
-        self.k_next = 0
-        self._need: set = set()
-        self._was_down = [False] * n
+        self.k_rx = [0] * n             # lockstep: next step of every receiver
+        self._pk: dict[int, dict] = {}  # step m -> {sender: Packet or None (rejected)}
+        self._complete: set = set()     # steps whose packets of every alive sender are in
+        self._k_lo = 0                  # packets before this step are forgotten
+        self._k_done = -1
         self._bodies: dict = {}         # (sender, stamp ns[, 1]) -> (packet, CDR body)
         self._rt_odom: dict[int, tuple] = {}        # realtime: i -> (k, (X, Y))
         self._rt_packets: dict[int, tuple] = {}     # realtime: j -> (k, packet)
         for j in range(n):
-            self.inbox.add(_packet(j), 'substitute', substitute=None)  # rejected: not sent
             self.inbox.add(_odom(j))                    # rejected: the last good position
         self.pubs, self.subs = [], []
         for i in range(n):
@@ -105,7 +106,6 @@ class AcousticChannelNode(GraphNode):
         self._decoders = [self._decoder(j) for j in range(n)]
         if not self.realtime:
             self.follow_alive()
-            self._start_step()
         self.announce_when_ready()
 
     # ---- inputs --------------------------------------------------------------------------
@@ -117,6 +117,10 @@ class AcousticChannelNode(GraphNode):
             if p.mode not in (A.MODE_SEARCH, A.MODE_TRACK):
                 raise RejectInput('malformed')
             reason = bad_numbers(packet_floats(p))
+            if reason:
+                raise RejectInput(reason)
+            cov = None if p.target is None else p.target.covariance
+            reason = None if cov is None else covariance_defect(np.reshape(cov, (4, 4)))
             if reason:
                 raise RejectInput(reason)
             return p
@@ -132,15 +136,19 @@ class AcousticChannelNode(GraphNode):
                 self._keep_body(p, msg)
                 self._rt_packets[j] = (k, p)
             return
-        k, p = self.screen(topic, msg, self._decoders[j], max(self.k_next - 1, 0),
+        k, p = self.screen(topic, msg, self._decoders[j], max(self._k_lo, min(self.k_rx) - 1),
                            frame='map', numbers=_no_numbers)
         if k is None:
             return
-        if p is not REJECTED:
+        got = self._pk.setdefault(k, {})
+        if p is REJECTED:
+            got.setdefault(j, None)                     # a good one later replaces it
+        else:
             self._keep_body(p, msg)
-        self.inbox.put(_packet(j), k, p)
-        if k == self.k_next - 1:
-            self._arrived(_packet(j), k)
+            got[j] = p
+        if k not in self._complete and self._packets_in(k):
+            self._complete.add(k)
+            self._advance_all()
 
     def on_odom(self, i: int, msg: bytes) -> None:
         topic = T.topic('odom', i)
@@ -151,85 +159,72 @@ class AcousticChannelNode(GraphNode):
             if k is not None and k > kl and x is not REJECTED:
                 self._rt_odom[i] = (k, (x[3], x[4]))
             return
-        k, x = self.screen(topic, msg, raw_odom_state, self.k_next, frame='map',
+        k, x = self.screen(topic, msg, raw_odom_state, self.k_rx[i], frame='map',
                            numbers=odom_fields)
         if k is None:
             return
         self.inbox.put(_odom(i), k, x if x is REJECTED else (x[3], x[4]))
-        if k == self.k_next:
-            self._arrived(_odom(i), k)
+        if k == self.k_rx[i]:
+            self._advance(i)
 
     def _keep_body(self, p: A.Packet, msg: bytes) -> None:
         self._bodies[(p.sender, p.stamp_ns)] = (p, A.packet_body(msg))
 
     # ---- lockstep --------------------------------------------------------------------------
+    def _packets_in(self, m: int) -> bool:
+        """Tell whether the packets of step m of every sender alive at m are in (or gone)."""
+        if m < self._k_lo:
+            return True
+        got = self._pk.get(m, {})
+        return all(j in got for j in range(self.n_veh) if self.alive_at(j, m))
+
     def on_alive(self) -> None:
         if not self.realtime:
-            self._start_step()
-            self._advance()
-
-    def _start_step(self) -> None:
-        """Collect the inputs step ``k_next`` still waits for."""
-        k = self.k_next
-        inbox = self.inbox
-        need = {_odom(i) for i in range(self.n_veh)
-                if self.alive_at(i, k) and not inbox.usable(_odom(i), k)}
-        if k > 0:
-            need |= {_packet(j) for j in range(self.n_veh)
-                     if self.alive_at(j, k - 1) and not inbox.usable(_packet(j), k - 1)}
-        self._need = need
-
-    def _arrived(self, name: str, k: int) -> None:
-        if name in self._need and self.inbox.usable(name, k):
-            self._need.discard(name)
-            self._advance()
-
-    def _advance(self) -> None:
-        while not self._need and self.is_ready:
-            self._compute(self.k_next)
-            self._start_step()
+            self._complete = {m for m in self._pk if self._packets_in(m)}
+            self._advance_all()
 
     def on_ready(self) -> None:
         if not self.realtime:
-            self._advance()
+            self._advance_all()
 
-    def _compute(self, k: int) -> None:
-        inbox = self.inbox
-        raw = {}
-        if k > 0:
-            for j in range(self.n_veh):
-                name = _packet(j)
-                if inbox.has(name, k - 1):
-                    p = inbox.take(name, k - 1)
+    def _ready(self, i: int) -> bool:
+        k = self.k_rx[i]
+        return self.inbox.usable(_odom(i), k) and (
+            k == 0 or k - 1 in self._complete or k - 1 < self._k_lo)
+
+    def _advance_all(self) -> None:
+        for i in range(self.n_veh):
+            self._advance(i)
+
+    def _advance(self, i: int) -> None:
+        if not self.is_ready:
+            return
+        while self._ready(i):
+            k = self.k_rx[i]
+            raw = {}
+            if k > 0:
+                for j, p in self._pk.get(k - 1, {}).items():
                     if p is not None and self.alive_at(j, k - 1):
                         raw[j] = p
-        positions = {}
-        for i in range(self.n_veh):
-            name = _odom(i)
-            if self.alive_at(i, k) and inbox.usable(name, k):
-                positions[i] = inbox.take(name, k)
-            else:
-                inbox.discard(name, k)
-        self._deliver(k, raw, positions)
-        self.k_next = k + 1
-        if k % _PRUNE_EVERY == 0:
-            self._prune(k)
-        self.step_done(k)
+            xy = self.inbox.take(_odom(i), k)
+            self.k_rx[i] = k + 1
+            self._deliver_to(i, k, raw, xy)
+            if k > self._k_done:
+                self._k_done = k
+                if k % _PRUNE_EVERY == 0:
+                    self._prune(k)
+                self.step_done(k)
+
+    def _deliver_to(self, i: int, k: int, raw: dict, xy) -> None:
+        new = self.channels[i].deliver(k, k * self.dt, xy, raw)
+        self.pubs[i].publish(A.splice_delivery(k * self.dt_ns, i,
+                                               [self._body(p) for p in new]))
 
     def _deliver(self, k: int, raw: dict, positions: dict) -> None:
-        t = k * self.dt
-        ns = k * self.dt_ns
         for i in range(self.n_veh):
             xy = positions.get(i)
-            if xy is None:                  # down (or no position yet): nothing to hear
-                self._was_down[i] = True
-                continue
-            ch = self.channels[i]
-            if self._was_down[i]:
-                ch.reset()
-                self._was_down[i] = False
-            new = ch.deliver(k, t, xy, raw)
-            self.pubs[i].publish(A.splice_delivery(ns, i, [self._body(p) for p in new]))
+            if xy is not None:              # no position yet: nothing to hear
+                self._deliver_to(i, k, raw, xy)
 
     def _body(self, p: A.Packet) -> bytes:
         key = (p.sender, p.stamp_ns)
@@ -245,26 +240,34 @@ class AcousticChannelNode(GraphNode):
         return body
 
     def _prune(self, k: int) -> None:
-        """Forget the bytes of packets no receiver can still be given."""
-        lo = (k - 1) * self.dt_ns
+        """Forget the packets and bytes no receiver can still be given."""
+        if not self.realtime:
+            k_lo = max(min(self.k_rx) - 1, k - RETAIN_STEPS, 0)
+            for m in [m for m in self._pk if m < k_lo]:
+                del self._pk[m]
+            self._complete = {m for m in self._complete if m >= k_lo}
+            self._k_lo = k_lo
+            for i in range(self.n_veh):
+                self.inbox.discard_before(_odom(i), self.k_rx[i])
+        lo = ((k - 1) if self.realtime else self._k_lo) * self.dt_ns
         for ch in self.channels:
             old = ch.oldest_in_flight_ns()
             if old is not None and old < lo:
                 lo = old
         for key in [key for key in self._bodies if key[1] < lo]:
             del self._bodies[key]
-        for j in range(self.n_veh):
-            self.inbox.discard_before(_packet(j), self.k_next - 1)
-            self.inbox.discard_before(_odom(j), self.k_next)
 
     def missing_inputs(self) -> list[str]:
-        k = self.k_next
-        out = []
-        for name in sorted(self._need):
-            if name.startswith('odom'):
-                out.append(f'{T.topic("odom", int(name[4:]))} @ {self.t_of(k):.3f} s')
-            else:
-                out.append(f'{T.topic("packet", int(name[6:]))} @ {self.t_of(k - 1):.3f} s')
+        alive = [i for i in range(self.n_veh) if self.alive_at(i, self.k_rx[i])]
+        if not alive:
+            return []
+        k = min(self.k_rx[i] for i in alive)
+        out = [f'{T.topic("odom", i)} @ {self.t_of(k):.3f} s' for i in alive
+               if self.k_rx[i] == k and not self.inbox.usable(_odom(i), k)]
+        if k > 0 and not self._packets_in(k - 1):
+            got = self._pk.get(k - 1, {})
+            out += [f'{T.topic("packet", j)} @ {self.t_of(k - 1):.3f} s'
+                    for j in range(self.n_veh) if self.alive_at(j, k - 1) and j not in got]
         return out
 
     # ---- realtime ------------------------------------------------------------------------
