@@ -215,13 +215,16 @@ class GraphRun:
         ``{label: exit code}`` expected by the post-shutdown check (default 0).
     wait_running : bool
         Wait in ``__enter__`` until the clock runs.
+    stop_timeout : float
+        Seconds each process has to exit after SIGINT before SIGKILL (a container of many
+        nodes needs more).
     """
 
     def __init__(self, params_dir: Path, log_dir: Path, container: bool = False,
                  extra_params: dict | None = None, probe: bool = True, linger: float = 60.0,
                  env: dict | None = None, start_timeout: float = 60.0,
                  skip: tuple = (), expect_codes: dict | None = None,
-                 wait_running: bool = True):
+                 wait_running: bool = True, stop_timeout: float = 5.0):
         self.dir = Path(params_dir)
         self.log_dir = Path(log_dir)
         self.container = container
@@ -246,6 +249,7 @@ class GraphRun:
         self.skip = set(skip)
         self.expect_codes = dict(expect_codes or {})
         self.wait_running = wait_running
+        self.stop_timeout = float(stop_timeout)
         self.clock_proc = None
         self._stopped = False
 
@@ -328,7 +332,7 @@ class GraphRun:
         self._stopped = True
         self.codes = {}
         for p in reversed(self.procs):
-            self.codes[p.name] = stop_process(p, timeout=5.0)
+            self.codes[p.name] = stop_process(p, timeout=self.stop_timeout)
         if self.probe is not None:
             self.probe.close()
         return self.codes

@@ -352,7 +352,7 @@ def test_launcher_runs_and_stops_every_node(tmp_path):
     assert logs == sorted(['auv0_dynamics_sim.log', 'auv0_lq_controller.log',
                            'auv0_formation_planner.log', 'auv1_dynamics_sim.log',
                            'auv1_lq_controller.log', 'auv1_formation_planner.log',
-                           'target_sim.log', 'sim_clock.log'])
+                           'target_sim.log', 'acoustic_channel.log', 'sim_clock.log'])
     for p in (out / 'logs').glob('*.log'):
         assert 'Traceback' not in p.read_text(), p
     assert (out / 'params.yaml').is_file() and (out / 'nodes.txt').is_file()

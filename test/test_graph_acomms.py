@@ -1,4 +1,5 @@
-"""The acoustic channel node as a real process, and 30 vehicles in lockstep.
+"""
+The acoustic channel node as a real process, and 30 vehicles in lockstep.
 
 A lossy, delayed, range-limited channel: the acoustic_channel node publishes exactly one
 delivery per receiver per step, the packets it delivers are the runner's (link counters)
@@ -6,15 +7,15 @@ and the trajectories equal the monolithic runner's.  Then 30 vehicles in one con
 process start, switch to track (scenario 1 detects at step 178) and finish in lockstep.
 """
 
-import sys
 from pathlib import Path
+import sys
 
 import numpy as np
 import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))    # importlib mode: helpers
 
-from graph_fixtures import GraphRun  # noqa: E402
+from graph_fixtures import GraphRun  # noqa: E402, I100
 
 pytestmark = pytest.mark.graph
 
@@ -71,7 +72,8 @@ def test_channel_node_one_delivery_per_receiver_per_step_and_the_runners_packets
 def test_thirty_vehicles_start_switch_to_track_and_finish_in_lockstep(tmp_path):
     n = 30
     _, params = _params(tmp_path / 'params', n, 9.5)
-    with GraphRun(params, tmp_path / 'run', container=True, start_timeout=120.0) as g:
+    with GraphRun(params, tmp_path / 'run', container=True, start_timeout=120.0,
+                  stop_timeout=60.0) as g:
         g.wait_done(timeout=300.0)
         print(f'\nlockstep, {n} vehicles, one container: {g.done_line}')
         assert g.probe.status[-1].startswith(f'done: {g.n_steps} steps')

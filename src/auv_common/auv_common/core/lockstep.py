@@ -24,8 +24,9 @@ from typing import Any, Callable, Iterable
 
 from auv_common.core.codecs import raw_step
 
-__all__ = ['REJECTED', 'RejectInput', 'covariance_defect', 'MAX_ABS', 'FUTURE_STEPS', 'Screened', 'screen_message',
-           'bad_numbers', 'raw_frame_id', 'StepInbox', 'parse_alive', 'alive_at']
+__all__ = ['REJECTED', 'RejectInput', 'covariance_defect', 'MAX_ABS', 'FUTURE_STEPS', 'Screened',
+           'screen_message', 'bad_numbers', 'raw_frame_id', 'StepInbox', 'parse_alive',
+           'alive_at']
 
 FUTURE_STEPS = 100_000          # lockstep: an input stamped further ahead is rejected
 MAX_ABS = 1e7                   # |value| above this in an input field: rejected ('huge')
