@@ -43,7 +43,7 @@ from auv_common.core.codecs import odom_fields, raw_odom_state
 from auv_common.core.lockstep import bad_numbers, covariance_defect, REJECTED, RejectInput
 from auv_common.ros.graph_node import GraphNode
 from auv_common.ros.main import main_for
-from auv_common.ros.qos import LOCKSTEP_PUB_QOS, LOCKSTEP_QOS
+from auv_common.ros.qos import LOCKSTEP_PUB_QOS
 from auv_interfaces.msg import AcousticDelivery, AcousticPacket
 from nav_msgs.msg import Odometry
 import numpy as np
@@ -93,14 +93,12 @@ class AcousticChannelNode(GraphNode):
                                         LOCKSTEP_PUB_QOS)
             self.expect(pub, consumers=T.consumers('delivery', i))
             self.pubs.append(pub)
-            sub = self.create_subscription(AcousticPacket, T.topic('packet', i),
-                                           lambda m, j=i: self.on_packet(j, m),
-                                           LOCKSTEP_QOS, raw=True)
+            sub = self.subscribe_input(AcousticPacket, T.topic('packet', i),
+                                       lambda m, j=i: self.on_packet(j, m))
             self.expect(sub, 1)         # /auvI/formation_planner
             self.subs.append(sub)
-            sub = self.create_subscription(Odometry, T.topic('odom', i),
-                                           lambda m, i=i: self.on_odom(i, m),
-                                           LOCKSTEP_QOS, raw=True)
+            sub = self.subscribe_input(Odometry, T.topic('odom', i),
+                                       lambda m, i=i: self.on_odom(i, m))
             self.expect(sub, 1)         # /auvI/dynamics_sim
             self.subs.append(sub)
         self._decoders = [self._decoder(j) for j in range(n)]
