@@ -321,6 +321,7 @@ class GraphRun:
             deadline = time.monotonic() + 5.0
             while time.monotonic() < deadline and (any(
                     len(v) < self.n_steps for v in self.probe.cmd.values())
+                    or any(len(v) < self.n_steps for v in self.probe.odom.values())
                     or not (self.probe.status and self.probe.status[-1].startswith('done'))):
                 time.sleep(0.02)
         return rtf
