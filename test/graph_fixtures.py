@@ -78,6 +78,7 @@ class Probe:
     ready: set = field(default_factory=set)
     diagnostics: list = field(default_factory=list)
     clock: list = field(default_factory=list)
+    deliveries: dict = field(default_factory=dict)  # i -> [(k, AcousticDelivery bytes)]
 
     def start(self) -> None:
         import rclpy
@@ -86,6 +87,7 @@ class Probe:
         from nav_msgs.msg import Odometry
         from rclpy.context import Context
         from rosgraph_msgs.msg import Clock
+        from auv_interfaces.msg import AcousticDelivery
         from sensor_msgs.msg import JointState
         from std_msgs.msg import Float64MultiArray, String
 
@@ -107,7 +109,11 @@ class Probe:
         subs = []
         for i in range(self.n_vehicles):
             self.odom[i], self.cmd[i], self.ref[i] = [], [], []
-            self.modes[i], self.gains[i] = [], []
+            self.modes[i], self.gains[i], self.deliveries[i] = [], [], []
+            subs.append(n.create_subscription(
+                AcousticDelivery, f'/acomms/auv{i}/delivery',
+                lambda m, i=i: self.deliveries[i].append((raw_step(m, dt_ns), bytes(m))),
+                LOCKSTEP_QOS, raw=True))
             subs.append(n.create_subscription(
                 Odometry, f'/auv{i}/odom',
                 lambda m, i=i: self.odom[i].append((raw_step(m, dt_ns), odom_fields(m))),
@@ -209,13 +215,16 @@ class GraphRun:
         ``{label: exit code}`` expected by the post-shutdown check (default 0).
     wait_running : bool
         Wait in ``__enter__`` until the clock runs.
+    stop_timeout : float
+        Seconds each process has to exit after SIGINT before SIGKILL (a container of many
+        nodes needs more).
     """
 
     def __init__(self, params_dir: Path, log_dir: Path, container: bool = False,
                  extra_params: dict | None = None, probe: bool = True, linger: float = 60.0,
                  env: dict | None = None, start_timeout: float = 60.0,
                  skip: tuple = (), expect_codes: dict | None = None,
-                 wait_running: bool = True):
+                 wait_running: bool = True, stop_timeout: float = 5.0):
         self.dir = Path(params_dir)
         self.log_dir = Path(log_dir)
         self.container = container
@@ -240,6 +249,7 @@ class GraphRun:
         self.skip = set(skip)
         self.expect_codes = dict(expect_codes or {})
         self.wait_running = wait_running
+        self.stop_timeout = float(stop_timeout)
         self.clock_proc = None
         self._stopped = False
 
@@ -309,8 +319,10 @@ class GraphRun:
         rtf = float(line.split('rtf ')[1].split(',')[0])
         if self.probe is not None:       # the last messages may still be in flight
             deadline = time.monotonic() + 5.0
-            while time.monotonic() < deadline and any(
-                    len(v) < self.n_steps for v in self.probe.cmd.values()):
+            while time.monotonic() < deadline and (any(
+                    len(v) < self.n_steps for v in self.probe.cmd.values())
+                    or any(len(v) < self.n_steps for v in self.probe.odom.values())
+                    or not (self.probe.status and self.probe.status[-1].startswith('done'))):
                 time.sleep(0.02)
         return rtf
 
@@ -321,7 +333,7 @@ class GraphRun:
         self._stopped = True
         self.codes = {}
         for p in reversed(self.procs):
-            self.codes[p.name] = stop_process(p, timeout=5.0)
+            self.codes[p.name] = stop_process(p, timeout=self.stop_timeout)
         if self.probe is not None:
             self.probe.close()
         return self.codes
