@@ -225,7 +225,8 @@ def _current(t: float, vx: float, vy: float):
 
 
 def test_fossen_bag_in_a_current_is_self_describing(tmp_path):
-    """Analyse a fossen bag in a current with no flags: the runner's metrics.
+    """
+    Analyse a fossen bag in a current with no flags: the runner's metrics.
 
     /ocean/current (one TwistStamped per step, as the sim clock publishes it) becomes
     Histories.current; run.json gives the plant.

@@ -271,7 +271,8 @@ _TWIST_DOUBLES = _struct.Struct('<6d')  # twist: linear xyz, angular xyz
 
 
 class TwistStampedCodec:
-    """Serialize geometry_msgs/TwistStamped with a fixed frame (``/ocean/current``).
+    """
+    Serialize geometry_msgs/TwistStamped with a fixed frame (``/ocean/current``).
 
     ``encode_current(ns, vx, vy)``: ``twist.linear = (vx, vy, 0)``, angular 0;
     :func:`raw_twist_linear_xy` parses any TwistStamped.
