@@ -38,6 +38,7 @@ CORE_MODULES = (
     'auv_bringup.runner',
     'auv_bringup.graph_params',
     'auv_bringup.bench',
+    'auv_bringup.bench_floor',
     'auv_bag._compat',
     'auv_bag.base',
     'auv_bag.schema',

@@ -1,35 +1,162 @@
-"""``make bench``: speed of the node graph against the monolithic runner, in one run.
+"""
+``make bench``: speed of the node graph in each layout, against its no-math floor, in one run.
 
-Every number is a ratio measured in this run (these machines are shared and noisy; no
-wall-clock limit is asserted anywhere). The graph's real-time factor is the *marginal*
-rate of the lockstep loop: the launcher is run for two durations and
-``(sim2 - sim1) / (wall2 - wall1)`` removes process start-up and DDS discovery from it.
+Every number is measured in this run and every comparison is a ratio of numbers of this
+run (these machines are shared and noisy; no wall-clock limit is asserted anywhere).
+
+Configurations:
+
+* the monolithic runner (no ROS, one process) of the scenario's own fleet;
+* the node graph (``run_formation``) at every ``--vehicles`` count in every ``--layouts``
+  layout: ``process`` (one process per node), ``vehicle`` (one per vehicle's three
+  nodes), ``single`` (every node in one process);
+* the no-math floor (:mod:`auv_bringup.bench_floor`): today's old process-per-node
+  topology (every planner reads every other planner's packet, N(N-1) deliveries per step)
+  with the same message types and sizes, raw bytes, the events executor, no math, the same
+  lockstep barrier, one process per node, at every ``--floor`` count.
+
+The real-time factor is the *marginal* rate of the lockstep loop: each configuration is
+run for two lengths and ``(steps2 - steps1) * dt / (run2 - run1)``, where ``run`` is the
+clock's own time from all-ready to done, so start-up, discovery settling in the first
+steps and the stop are all left out.  Configurations in ``--single-run`` (default the
+93-process one) are run once (their start-up alone takes minutes here): their rate is
+``steps / run``, marked ``one run``.
+
+Start-up ("all ready") is the time from the start of the processes to the clock's start
+(every node ready, every endpoint matched), of the longer run.  Peak RSS is VmHWM from
+``/proc/<pid>/status`` of every process of the run (the launcher itself left out), sampled
+while it runs; the table gives the largest.  Acoustic deliveries per step: what the
+planners receive, from the topic table (one ``/acomms/auvN/delivery`` each: N) and from the
+floor's plan (N - 1 packets each: N(N-1)).
 
 Usage::
 
-    bench [--scenario scenario1] [--vehicles 3 5 9] [--short 30] [--long 90]
-          [--out bench/results.json]
+    bench [--scenario scenario1] [--vehicles 3 9 30] [--layouts process vehicle single]
+          [--floor 3 9] [--steps 3:300:900 9:200:600 30:100:300]
+          [--single-run process:30] [--out bench/graph.json]
 
-The sweep engine's throughput has its own benchmark (``python -m auv_sweep.bench``);
-``make bench`` runs both.
+A progress line per configuration goes to stderr; the results to ``--out`` (JSON) and a
+Markdown table to stdout.  The sweep engine has its own benchmark
+(``python -m auv_sweep.bench``); ``make bench`` runs both.
 """
 
 from __future__ import annotations
 
 import argparse
+import datetime
 import json
 import os
-import resource
+from pathlib import Path
+import re
 import subprocess
 import sys
 import tempfile
+import threading
 import time
-from pathlib import Path
 
+from auv_bringup import bench_floor
 from auv_bringup.runner import run
 from auv_bringup.scenario import load_scenario
+from auv_common.core import domains
+from auv_common.core import topics as T
+
+LAYOUTS = ('process', 'vehicle', 'single')
+DEFAULT_STEPS = ('3:300:900', '9:200:600', '30:100:300')
+START_TIMEOUT = 600.0           # s, the clock's start_timeout in the bench (93 processes)
+# the issue's numbers to reach
+TARGET_VS_FLOOR = 1.5           # vehicle layout (9) / floor (9) real-time factor, at least
+TARGET_COST_RATIO = 12.0        # cost per step (30) / cost (3), at most: 1.2 x linear
+
+_DONE = re.compile(r'DONE done: (\d+) steps, [\d.]+ s sim in ([\d.]+) s wall')
+_READY = re.compile(r'all ready ([\d.]+) s after the start')
 
 
+# ---- arithmetic (pure) -----------------------------------------------------------------
+def marginal_rtf(steps1: int, run1: float, steps2: int, run2: float, dt: float) -> float:
+    """Return the marginal real-time factor ``(steps2 - steps1) * dt / (run2 - run1)``."""
+    if steps2 <= steps1:
+        raise ValueError(f'--steps: the long run must have more steps than the short one '
+                         f'(found {steps1} and {steps2})')
+    if run2 <= run1:
+        raise ValueError(f'the long run ({steps2} steps, {run2:.3f} s) did not take longer '
+                         f'than the short one ({steps1} steps, {run1:.3f} s): too few steps '
+                         f'for the noise')
+    return (steps2 - steps1) * dt / (run2 - run1)
+
+
+def ratio(a: float | None, b: float | None) -> float | None:
+    """Return ``a / b``, or None when either is missing (a configuration not measured)."""
+    if a is None or b is None or b == 0:
+        return None
+    return a / b
+
+
+def fmt_ratio(x: float | None, digits: int = 2) -> str:
+    """Format a ratio as ``1.52x``; a missing one as ``n/a``."""
+    return 'n/a' if x is None else f'{x:.{digits}f}x'
+
+
+def fmt(x: float | None, digits: int = 1) -> str:
+    """Format a number with ``digits`` decimals; a missing one as an en dash."""
+    return '–' if x is None else f'{x:.{digits}f}'
+
+
+def parse_steps(specs) -> dict[int, tuple[int, int]]:
+    """Parse ``N:SHORT:LONG`` items (steps of the two runs at N vehicles)."""
+    out = {}
+    for s in specs:
+        try:
+            n, a, b = (int(x) for x in s.split(':'))
+        except ValueError:
+            raise ValueError(f'--steps: expected N:SHORT:LONG (integers), found {s!r}') \
+                from None
+        if n < 1 or a < 1 or b <= a:
+            raise ValueError(f'--steps {s}: expected N >= 1 and 1 <= SHORT < LONG')
+        out[n] = (a, b)
+    return out
+
+
+def steps_for(n: int, table: dict[int, tuple[int, int]]) -> tuple[int, int]:
+    """Return the (short, long) steps at ``n`` vehicles: the entry of the nearest count."""
+    if not table:
+        raise ValueError('--steps: no entry')
+    key = min(table, key=lambda m: (abs(m - n), m))
+    return table[key]
+
+
+def parse_single_run(specs) -> set[tuple[str, int]]:
+    """Parse ``LAYOUT:N`` items (configurations measured by one run)."""
+    out = set()
+    for s in specs:
+        lay, _, n = s.partition(':')
+        if lay not in LAYOUTS or not n.isdigit():
+            raise ValueError(f'--single-run: expected LAYOUT:N with LAYOUT one of '
+                             f'{", ".join(LAYOUTS)}, found {s!r}')
+        out.add((lay, int(n)))
+    return out
+
+
+def deliveries_per_step(n: int) -> int:
+    """Return the acoustic deliveries the planners receive per step (the topic table)."""
+    return sum(len(T.consumers('delivery', i, n)) for i in range(n))
+
+
+def processes_of(layout: str, n: int) -> int:
+    """Return the processes of a layout (the launcher's plan without the recorder)."""
+    nodes = 3 * n + 3                   # per vehicle 3, the clock, target, acoustic channel
+    return {'process': nodes, 'vehicle': n + 3, 'single': 1}[layout]
+
+
+def cost_ratios(rows: list[dict], small: int, large: int) -> dict[str, float | None]:
+    """Return cost per step at ``large`` / at ``small`` vehicles for every layout."""
+    out = {}
+    for lay in sorted({r['layout'] for r in rows}):
+        by_n = {r['vehicles']: r.get('ms_per_step') for r in rows if r['layout'] == lay}
+        out[lay] = ratio(by_n.get(large), by_n.get(small))
+    return out
+
+
+# ---- measurement -----------------------------------------------------------------------
 def _workspace() -> Path:
     ws = os.environ.get('AUV_WS')
     if ws:
@@ -37,105 +164,300 @@ def _workspace() -> Path:
     return Path(__file__).resolve().parents[3]
 
 
-def graph_run(scenario: str, n: int, duration: float, extra: list[str],
-              domain_id: int) -> float:
-    """Wall time (s) of one launcher run of ``duration`` sim seconds."""
+def _children() -> dict[int, list[int]]:
+    kids: dict[int, list[int]] = {}
+    for d in os.listdir('/proc'):
+        if not d.isdigit():
+            continue
+        try:
+            with open(f'/proc/{d}/stat') as fh:
+                stat = fh.read()
+        except OSError:
+            continue
+        ppid = int(stat.rsplit(')', 1)[1].split()[1])
+        kids.setdefault(ppid, []).append(int(d))
+    return kids
+
+
+def _hwm_kb(pid: int) -> int | None:
+    try:
+        with open(f'/proc/{pid}/status') as fh:
+            for line in fh:
+                if line.startswith('VmHWM:'):
+                    return int(line.split()[1])
+    except OSError:
+        pass
+    return None
+
+
+class RssSampler:
+    """VmHWM of every descendant of ``root`` (not ``root`` itself), sampled in a thread."""
+
+    def __init__(self, root: int, exclude=(), period: float = 0.5):
+        self.root, self.exclude, self.period = root, set(exclude), period
+        self.peak_kb: dict[int, int] = {}
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._loop, daemon=True)
+
+    def __enter__(self):
+        self._thread.start()
+        return self
+
+    def __exit__(self, *_exc):
+        self._stop.set()
+        self._thread.join()
+
+    def sample(self) -> None:
+        kids = _children()
+        todo, seen = list(kids.get(self.root, ())), set()
+        while todo:
+            pid = todo.pop()
+            if pid in seen:
+                continue
+            seen.add(pid)
+            todo += kids.get(pid, ())
+            if pid in self.exclude:
+                continue
+            kb = _hwm_kb(pid)
+            if kb:
+                self.peak_kb[pid] = max(kb, self.peak_kb.get(pid, 0))
+
+    def _loop(self) -> None:
+        while not self._stop.is_set():
+            self.sample()
+            self._stop.wait(self.period)
+
+    def max_mib(self) -> float | None:
+        return max(self.peak_kb.values()) / 1024.0 if self.peak_kb else None
+
+
+def launcher_run(scenario: str, n: int, steps: int, dt: float, layout: str,
+                 extra_params: Path) -> dict:
+    """Run the launcher once; return ``status``, ``run_s``, ``ready_s``, ``peak_rss_MiB``."""
     ws = _workspace()
     with tempfile.TemporaryDirectory(prefix='auv-bench-') as tmp:
-        cmd = ['bash', str(ws / 'scripts' / 'run_formation.sh'), scenario, '--vehicles',
-               str(n), '--duration', f'{duration:g}', '--out', tmp, '--no-analysis', *extra]
-        if domain_id is not None:
-            cmd += ['--domain-id', str(domain_id)]
-        t0 = time.perf_counter()
-        proc = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-        wall = time.perf_counter() - t0
-        if proc.returncode != 0:
-            tail = '\n'.join(proc.stdout.strip().splitlines()[-15:])
-            raise RuntimeError(f'launcher failed ({proc.returncode}) for {n} vehicles:\n{tail}')
-    return wall
+        cmd = [sys.executable, '-m', 'auv_bringup.launcher', scenario, '--vehicles', str(n),
+               '--duration', f'{steps * dt:.6g}', '--layout', layout, '--out', tmp,
+               '--no-record', '--no-analysis', '--probe-time', '0',
+               '--extra-params', str(extra_params)]
+        proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                                text=True, cwd=str(ws))
+        with RssSampler(proc.pid) as rss:
+            rss.exclude.add(proc.pid)
+            out, _ = proc.communicate()
+        lines = out.strip().splitlines()
+        if proc.returncode == 2:
+            why = next((ln for ln in lines if ln.startswith('run_formation: ')
+                        and 'warning' not in ln), lines[-1] if lines else 'no output')
+            return {'status': 'refused', 'why': why.removeprefix('run_formation: ')}
+        done = _DONE.search(out)
+        ready = _READY.search(out)
+        if proc.returncode != 0 or not done:
+            tail = ' | '.join(ln[:200] for ln in lines[-4:])
+            return {'status': 'failed', 'why': f'exit {proc.returncode}: {tail}'}
+        if int(done.group(1)) != steps:
+            return {'status': 'failed', 'why': f'{done.group(1)} steps done, not {steps}'}
+        return {'status': 'ok', 'run_s': float(done.group(2)),
+                'ready_s': float(ready.group(1)) if ready else None,
+                'peak_rss_MiB': rss.max_mib(), 'rss_processes': len(rss.peak_kb)}
 
 
-def marginal_rtf(scenario: str, n: int, short: float, long: float, extra: list[str],
-                 domain_id: int) -> tuple[float, float, float]:
-    """(marginal real-time factor, wall of the short run, wall of the long run)."""
-    w1 = graph_run(scenario, n, short, extra, domain_id)
-    w2 = graph_run(scenario, n, long, extra, domain_id)
-    rtf = (long - short) / max(w2 - w1, 1e-9)
-    return rtf, w1, w2
+def floor_run(n: int, steps: int, domain_id: int) -> dict:
+    """Run the no-math floor once on ``domain_id``; the same fields as :func:`launcher_run`."""
+    env = dict(os.environ, ROS_DOMAIN_ID=str(domain_id),
+               ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
+    env.pop('ROS_STATIC_PEERS', None)
+    with RssSampler(os.getpid()) as rss:
+        try:
+            r = bench_floor.run_floor(n, steps, env=env)
+        except RuntimeError as exc:
+            return {'status': 'failed', 'why': str(exc)}
+    return {'status': 'ok', 'run_s': r['run_s'], 'ready_s': r['ready_s'],
+            'peak_rss_MiB': rss.max_mib(), 'rss_processes': len(rss.peak_kb)}
+
+
+def measure(one, n: int, steps: tuple[int, int], dt: float, once: bool) -> dict:
+    """Run ``one(steps)`` once or twice and derive the (marginal) rate of the lockstep loop."""
+    row: dict = {'vehicles': n, 'method': 'one run' if once else 'marginal'}
+    runs = [] if once else [(steps[0], one(steps[0]))]
+    if not runs or runs[0][1]['status'] == 'ok':
+        runs.append((steps[1], one(steps[1])))
+    bad = next((r for _, r in runs if r['status'] != 'ok'), None)
+    row['runs'] = [dict(steps=s, **r) for s, r in runs]
+    if bad is not None:
+        row.update(status=bad['status'], why=bad['why'])
+        return row
+    (s2, r2) = runs[-1]
+    try:
+        rtf = (marginal_rtf(runs[0][0], runs[0][1]['run_s'], s2, r2['run_s'], dt) if not once
+               else s2 * dt / r2['run_s'])
+    except ValueError as exc:
+        row.update(status='failed', why=str(exc))
+        return row
+    row.update(status='ok', real_time_factor=rtf, ms_per_step=1e3 * dt / rtf,
+               ready_s=r2['ready_s'],
+               peak_rss_MiB=max(r['peak_rss_MiB'] or 0.0 for _, r in runs) or None,
+               rss_processes=r2['rss_processes'])
+    return row
+
+
+def _progress(text: str) -> None:
+    print(f'bench: {text}', file=sys.stderr, flush=True)
+
+
+def _describe(row: dict) -> str:
+    if row['status'] != 'ok':
+        return f'{row["status"]}: {row["why"]}'
+    return (f'real-time factor {row["real_time_factor"]:.2f} ({row["ms_per_step"]:.2f} ms per '
+            f'step, {row["method"]}), all ready {fmt(row["ready_s"])} s, peak RSS '
+            f'{fmt(row["peak_rss_MiB"], 0)} MiB')
+
+
+def _machine() -> dict:
+    load = os.getloadavg()
+    try:
+        cores = len(os.sched_getaffinity(0))
+    except AttributeError:
+        cores = os.cpu_count()
+    return {'cores': cores, 'loadavg_1_5_15': [round(x, 2) for x in load]}
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(prog='bench', description=__doc__.split('\n')[0])
+    """Command line of ``make bench`` (see the module docstring)."""
+    ap = argparse.ArgumentParser(prog='bench', description=__doc__.strip().split('\n')[0])
     ap.add_argument('--scenario', default='scenario1')
-    ap.add_argument('--vehicles', type=int, nargs='+', default=[3, 5, 9])
-    ap.add_argument('--short', type=float, default=30.0, help='short run, sim s')
-    ap.add_argument('--long', type=float, default=90.0, help='long run, sim s')
-    ap.add_argument('--record', action='store_true', help='also run the recorder')
-    ap.add_argument('--no-container', action='store_true',
-                    help='skip the all-nodes-in-one-process (--container) runs')
-    ap.add_argument('--out', default='bench/results.json')
+    ap.add_argument('--vehicles', type=int, nargs='+', default=[3, 9, 30])
+    ap.add_argument('--layouts', nargs='+', default=list(LAYOUTS), choices=LAYOUTS)
+    ap.add_argument('--floor', type=int, nargs='*', default=[3, 9],
+                    help='vehicle counts of the no-math floor (none: no floor)')
+    ap.add_argument('--steps', nargs='+', default=list(DEFAULT_STEPS),
+                    help='N:SHORT:LONG steps of the two runs at N vehicles (nearest N)')
+    ap.add_argument('--single-run', nargs='*', default=['process:30'],
+                    help='LAYOUT:N configurations measured by one run (not marginal)')
+    ap.add_argument('--out', default='bench/graph.json')
     args = ap.parse_args(argv)
-    extra = [] if args.record else ['--no-record']
-    domain = None               # the launcher claims an unclaimed id for every run
-
-    results = {'scenario': args.scenario, 'dt_s': None, 'graph': [], 'runner': {}}
-    sc = load_scenario(args.scenario, duration=args.long)
-    results['dt_s'] = sc.dt
+    try:
+        table = parse_steps(args.steps)
+        once = parse_single_run(args.single_run)
+    except ValueError as exc:
+        print(f'bench: {exc}', file=sys.stderr)
+        return 2
+    t_bench = time.monotonic()
+    sc = load_scenario(args.scenario, duration=90.0)
+    dt = sc.dt
+    results = {'date_utc': datetime.datetime.now(datetime.timezone.utc).strftime(
+        '%Y-%m-%d %H:%M'), 'scenario': args.scenario, 'dt_s': dt,
+        'machine_before': _machine(), 'targets': {
+            'vehicle_vs_floor_9': TARGET_VS_FLOOR, 'cost_30_vs_3': TARGET_COST_RATIO}}
     r = run(sc)
-    runner_rtf = r.real_time_factor
-    results['runner'] = {'vehicles': sc.n_vehicles, 'real_time_factor': runner_rtf,
-                         'steps_per_s': sc.n_steps / r.wall_time_s,
-                         'peak_rss_MiB': resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
-                         / 1024.0}
-    print(f'monolithic runner, {sc.n_vehicles} vehicles: real-time factor {runner_rtf:.0f}',
-          flush=True)
-    base = {}
-    layouts = [('processes', [])] + ([] if args.no_container else [('container',
-                                                                     ['--container'])])
-    for layout, flags in layouts:
-        for n in args.vehicles:
-            rtf, w1, w2 = marginal_rtf(args.scenario, n, args.short, args.long,
-                                       extra + flags, domain)
-            cost = sc.dt / rtf                          # wall seconds per step
-            base.setdefault(layout, (n, cost))
-            b = base[layout]
-            row = {'layout': layout, 'vehicles': n, 'real_time_factor': rtf,
-                   'steps_per_s': 1.0 / cost, 'wall_per_step_ms': 1e3 * cost,
-                   'cost_per_step_vs_first': cost / b[1], 'vehicles_vs_first': n / b[0],
-                   'wall_short_s': w1, 'wall_long_s': w2}
-            results['graph'].append(row)
-            print(f'node graph ({layout}), {n} vehicles: real-time factor {rtf:.1f} '
-                  f'({1e3 * cost:.2f} ms per step)', flush=True)
-    g3 = next((g for g in results['graph'] if g['vehicles'] == sc.n_vehicles
-               and g['layout'] == 'processes'), None)
-    results['graph_vs_runner'] = g3['real_time_factor'] / runner_rtf if g3 else None
-    results['children_peak_rss_MiB'] = (
-        resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024.0)
+    results['runner'] = {'vehicles': sc.n_vehicles, 'steps': sc.n_steps,
+                         'real_time_factor': r.real_time_factor,
+                         'ms_per_step': 1e3 * r.wall_time_s / sc.n_steps}
+    _progress(f'monolithic runner, {sc.n_vehicles} vehicles: real-time factor '
+              f'{r.real_time_factor:.0f}')
 
+    with tempfile.TemporaryDirectory(prefix='auv-bench-params-') as tmp:
+        extra = Path(tmp) / 'bench.yaml'
+        extra.write_text(f'/sim_clock:\n  ros__parameters:\n    start_timeout: '
+                         f'{START_TIMEOUT}\n')
+        graph = []
+        for lay in args.layouts:
+            for n in args.vehicles:
+                _progress(f'node graph, {lay} layout, {n} vehicles ...')
+                row = measure(lambda s: launcher_run(args.scenario, n, s, dt, lay, extra),
+                              n, steps_for(n, table), dt, (lay, n) in once)
+                row.update(layout=lay, processes=processes_of(lay, n),
+                           deliveries_per_step=deliveries_per_step(n))
+                graph.append(row)
+                _progress(f'node graph, {lay} layout, {n} vehicles: {_describe(row)}')
+    results['graph'] = graph
+
+    floor = []
+    if args.floor:
+        try:
+            claim = domains.claim_domain()
+        except RuntimeError as exc:
+            print(f'bench: the floor: {exc}', file=sys.stderr)
+            return 1
+        try:
+            for n in args.floor:
+                _progress(f'no-math floor, {n} vehicles ...')
+                row = measure(lambda s: floor_run(n, s, claim.id), n, steps_for(n, table),
+                              dt, False)
+                plan = bench_floor.floor_plan(n)
+                row.update(layout='floor', processes=len(plan),
+                           deliveries_per_step=bench_floor.packet_deliveries(plan))
+                floor.append(row)
+                _progress(f'no-math floor, {n} vehicles: {_describe(row)}')
+        finally:
+            claim.release()
+    results['floor'] = floor
+
+    def rtf(rows, lay, n):
+        return next((x.get('real_time_factor') for x in rows
+                     if x['layout'] == lay and x['vehicles'] == n), None)
+
+    small, large = min(args.vehicles), max(args.vehicles)
+    results['ratios'] = {
+        'vehicle_vs_floor_9': ratio(rtf(graph, 'vehicle', 9), rtf(floor, 'floor', 9)),
+        'process_vs_floor_9': ratio(rtf(graph, 'process', 9), rtf(floor, 'floor', 9)),
+        f'cost_{large}_vs_{small}': cost_ratios(graph, small, large),
+        'process_vs_runner_3': ratio(rtf(graph, 'process', sc.n_vehicles),
+                                     results['runner']['real_time_factor']),
+    }
+    results['machine_after'] = _machine()
+    results['bench_wall_s'] = time.monotonic() - t_bench
+    print_table(results, small, large)
+    bad = [g for g in graph + floor if g['status'] == 'failed']
+    code = _write(args.out, results)
+    return 1 if bad else code
+
+
+def print_table(res: dict, small: int, large: int) -> None:
+    """Print the Markdown table of the results and the issue's ratios."""
+    dt = res['dt_s']
     print()
-    print(f'| configuration ({args.scenario}, dt = {sc.dt:g} s, lockstep) | real-time factor '
-          f'| ms per step | cost per step vs {args.vehicles[0]} vehicles |')
-    print('|---|---|---|---|')
-    print(f'| monolithic runner, {sc.n_vehicles} vehicles, one process | {runner_rtf:.0f} | '
-          f'{1e3 / results["runner"]["steps_per_s"]:.3f} | |')
-    for g in results['graph']:
-        where = (f'{3 * g["vehicles"] + 3} processes' if g['layout'] == 'processes'
-                 else 'all nodes in one process')
-        print(f'| node graph, {g["vehicles"]} vehicles ({where}) | '
-              f'{g["real_time_factor"]:.1f} | {g["wall_per_step_ms"]:.2f} | '
-              f'{g["cost_per_step_vs_first"]:.2f} (vehicles x{g["vehicles_vs_first"]:.2f}) |')
-    if results['graph_vs_runner']:
-        print(f'\ngraph / runner real-time factor ratio ({sc.n_vehicles} vehicles): '
-              f'{results["graph_vs_runner"]:.3f}')
-    print(f'peak RSS: runner process {results["runner"]["peak_rss_MiB"]:.0f} MiB, largest '
-          f'node process {results["children_peak_rss_MiB"]:.0f} MiB')
-    return _write(args.out, results)
+    print(f'| configuration ({res["scenario"]}, dt = {dt:g} s, lockstep) | processes '
+          f'| all ready (s) | real-time factor | ms per step | cost per step vs {small} '
+          f'vehicles | peak RSS per process (MiB) | acoustic deliveries per step |')
+    print('|---|---|---|---|---|---|---|---|')
+    rn = res['runner']
+    print(f'| monolithic runner, {rn["vehicles"]} vehicles | 1 | – | '
+          f'{rn["real_time_factor"]:.0f} | {rn["ms_per_step"]:.3f} | | | |')
+    rows = res['graph'] + res['floor']
+    base = {(r['layout']): r.get('ms_per_step') for r in rows if r['vehicles'] == small}
+    for r in rows:
+        name = (f'no-math floor (old topology), {r["vehicles"]} vehicles'
+                if r['layout'] == 'floor'
+                else f'node graph, {r["layout"]} layout, {r["vehicles"]} vehicles')
+        if r['status'] != 'ok':
+            print(f'| {name} | {r["processes"]} | {r["status"]}: {r["why"]} | | | | | '
+                  f'{r["deliveries_per_step"]} |')
+            continue
+        note = ' (one run)' if r['method'] == 'one run' else ''
+        print(f'| {name}{note} | {r["processes"]} | {fmt(r["ready_s"])} | '
+              f'{r["real_time_factor"]:.2f} | {r["ms_per_step"]:.2f} | '
+              f'{fmt_ratio(ratio(r["ms_per_step"], base.get(r["layout"])))} | '
+              f'{fmt(r["peak_rss_MiB"], 0)} | {r["deliveries_per_step"]} |')
+    ra = res['ratios']
+    t = res['targets']
+    v = ra['vehicle_vs_floor_9']
+    print(f'\nvehicle layout (9) / no-math floor (9) real-time factor: {fmt_ratio(v)} '
+          f'(target >= {t["vehicle_vs_floor_9"]:g}x: '
+          f'{"n/a" if v is None else "met" if v >= t["vehicle_vs_floor_9"] else "missed"})')
+    for lay, c in ra[f'cost_{large}_vs_{small}'].items():
+        verdict = ('n/a' if c is None else 'met' if c <= t['cost_30_vs_3'] else 'missed')
+        print(f'cost per step {large} / {small} vehicles, {lay} layout: {fmt_ratio(c)} '
+              f'(target <= {t["cost_30_vs_3"]:g}x: {verdict})')
+    print(f'bench wall time {res["bench_wall_s"]:.0f} s; load before '
+          f'{res["machine_before"]["loadavg_1_5_15"]}, after '
+          f'{res["machine_after"]["loadavg_1_5_15"]} ({res["machine_before"]["cores"]} cores)')
 
 
 def _write(path: str, results: dict) -> int:
     out = Path(path)
     out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(json.dumps(results, indent=2))
+    out.write_text(json.dumps(results, indent=2) + '\n')
     print(f'wrote {out}')
     return 0
 
