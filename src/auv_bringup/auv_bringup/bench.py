@@ -22,6 +22,9 @@ steps and the stop are all left out.  Configurations in ``--single-run`` (defaul
 93-process one) are run once (their start-up alone takes minutes here): their rate is
 ``steps / run``, marked ``one run``.
 
+A graph that is not all ready within ``--start-timeout`` (the 93 processes of 30
+vehicles in the process layout, on 2 cores) is reported as ``not ready`` in the table.
+
 Start-up ("all ready") is the time from the start of the processes to the clock's start
 (every node ready, every endpoint matched), of the longer run.  Peak RSS is VmHWM from
 ``/proc/<pid>/status`` of every process of the run (the launcher itself left out), sampled
@@ -62,7 +65,7 @@ from auv_common.core import topics as T
 
 LAYOUTS = ('process', 'vehicle', 'single')
 DEFAULT_STEPS = ('3:300:900', '9:200:600', '30:100:300')
-START_TIMEOUT = 600.0           # s, the clock's start_timeout in the bench (93 processes)
+START_TIMEOUT = 120.0           # s, default of --start-timeout (the clock's start_timeout)
 # the issue's numbers to reach
 TARGET_VS_FLOOR = 1.5           # vehicle layout (9) / floor (9) real-time factor, at least
 TARGET_COST_RATIO = 12.0        # cost per step (30) / cost (3), at most: 1.2 x linear
@@ -232,13 +235,13 @@ class RssSampler:
 
 
 def launcher_run(scenario: str, n: int, steps: int, dt: float, layout: str,
-                 extra_params: Path) -> dict:
+                 extra_params: Path, start_timeout: float) -> dict:
     """Run the launcher once; return ``status``, ``run_s``, ``ready_s``, ``peak_rss_MiB``."""
     ws = _workspace()
     with tempfile.TemporaryDirectory(prefix='auv-bench-') as tmp:
         cmd = [sys.executable, '-m', 'auv_bringup.launcher', scenario, '--vehicles', str(n),
                '--duration', f'{steps * dt:.6g}', '--layout', layout, '--out', tmp,
-               '--no-record', '--no-analysis', '--probe-time', '0',
+               '--no-record', '--no-analysis', '--probe-time', '0', '--stop-timeout', '5',
                '--extra-params', str(extra_params)]
         proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
                                 text=True, cwd=str(ws))
@@ -252,6 +255,9 @@ def launcher_run(scenario: str, n: int, steps: int, dt: float, layout: str,
             return {'status': 'refused', 'why': why.removeprefix('run_formation: ')}
         done = _DONE.search(out)
         ready = _READY.search(out)
+        if 'FAILED start timeout' in out:
+            return {'status': 'not ready', 'why': f'not all ready within {start_timeout:g} s '
+                    f'(--start-timeout)', 'peak_rss_MiB': rss.max_mib()}
         if proc.returncode != 0 or not done:
             tail = ' | '.join(ln[:200] for ln in lines[-4:])
             return {'status': 'failed', 'why': f'exit {proc.returncode}: {tail}'}
@@ -334,6 +340,8 @@ def main(argv=None) -> int:
                     help='N:SHORT:LONG steps of the two runs at N vehicles (nearest N)')
     ap.add_argument('--single-run', nargs='*', default=['process:30'],
                     help='LAYOUT:N configurations measured by one run (not marginal)')
+    ap.add_argument('--start-timeout', type=float, default=START_TIMEOUT,
+                    help='s a graph may take to be all ready (else: not ready, in the table)')
     ap.add_argument('--out', default='bench/graph.json')
     args = ap.parse_args(argv)
     try:
@@ -359,12 +367,13 @@ def main(argv=None) -> int:
     with tempfile.TemporaryDirectory(prefix='auv-bench-params-') as tmp:
         extra = Path(tmp) / 'bench.yaml'
         extra.write_text(f'/sim_clock:\n  ros__parameters:\n    start_timeout: '
-                         f'{START_TIMEOUT}\n')
+                         f'{args.start_timeout:.1f}\n')
         graph = []
         for lay in args.layouts:
             for n in args.vehicles:
                 _progress(f'node graph, {lay} layout, {n} vehicles ...')
-                row = measure(lambda s: launcher_run(args.scenario, n, s, dt, lay, extra),
+                row = measure(lambda s: launcher_run(args.scenario, n, s, dt, lay, extra,
+                                                     args.start_timeout),
                               n, steps_for(n, table), dt, (lay, n) in once)
                 row.update(layout=lay, processes=processes_of(lay, n),
                            deliveries_per_step=deliveries_per_step(n))
