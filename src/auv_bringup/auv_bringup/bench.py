@@ -36,7 +36,8 @@ Usage::
 
     bench [--scenario scenario1] [--vehicles 3 9 30] [--layouts process vehicle single]
           [--floor 3 9] [--steps 3:300:900 9:200:600 30:100:300]
-          [--single-run process:30] [--out bench/graph.json]
+          [--single-run process:30] [--start-timeout 120] [--out bench/graph.json]
+          [--sweep-only]
 
 A progress line per configuration goes to stderr; the results to ``--out`` (JSON) and a
 Markdown table to stdout.  The sweep engine has its own benchmark
@@ -241,7 +242,7 @@ def launcher_run(scenario: str, n: int, steps: int, dt: float, layout: str,
     with tempfile.TemporaryDirectory(prefix='auv-bench-') as tmp:
         cmd = [sys.executable, '-m', 'auv_bringup.launcher', scenario, '--vehicles', str(n),
                '--duration', f'{steps * dt:.6g}', '--layout', layout, '--out', tmp,
-               '--no-record', '--no-analysis', '--probe-time', '0', '--stop-timeout', '5',
+               '--no-record', '--no-analysis', '--probe-time', '0',
                '--extra-params', str(extra_params)]
         proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
                                 text=True, cwd=str(ws))
@@ -343,7 +344,11 @@ def main(argv=None) -> int:
     ap.add_argument('--start-timeout', type=float, default=START_TIMEOUT,
                     help='s a graph may take to be all ready (else: not ready, in the table)')
     ap.add_argument('--out', default='bench/graph.json')
+    ap.add_argument('--sweep-only', action='store_true',
+                    help='measure nothing here (make bench then runs only the sweep bench)')
     args = ap.parse_args(argv)
+    if args.sweep_only:
+        return 0
     try:
         table = parse_steps(args.steps)
         once = parse_single_run(args.single_run)

@@ -143,3 +143,9 @@ def test_cost_ratios_and_table(capsys):
     assert '| node graph, process layout, 30 vehicles | 1 | refused: no room |' in out
     assert 'vehicle layout, 30 vehicles | 1 | 1.0 | 0.38 | 130.00 | 13.00x |' in out
     assert 'vehicle layout: 13.00x (target <= 12x: missed)' in out
+
+
+def test_sweep_only_measures_nothing(tmp_path):
+    out = tmp_path / 'graph.json'
+    assert bench.main(['--sweep-only', '--out', str(out)]) == 0
+    assert not out.exists()
