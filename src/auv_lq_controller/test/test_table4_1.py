@@ -79,9 +79,16 @@ def test_initial_error_is_kept_to_a_minimum(scenario, seed_results):
     assert seed_results[1].first_thrust < 19.0 and seed_results[2].first_thrust < 19.0
 
 
-def test_print_table(seed_results):
+def test_readme_table_is_the_printed_table(seed_results):
+    """The README's Table 4.1 is what ``python -m auv_lq_controller.table41`` prints."""
+    from pathlib import Path
+
     from auv_lq_controller.table41 import table_lines
-    print('\n' + '\n'.join(table_lines(list(seed_results.values()))))
+    readme = Path(__file__).resolve().parents[3] / 'README.md'
+    text = readme.read_text(encoding='utf-8').splitlines()
+    lines = table_lines(list(seed_results.values()))
+    start = text.index(lines[0])
+    assert text[start:start + len(lines)] == lines
 
 
 @pytest.mark.parametrize('trial', [t[0] for t in TRIALS])
