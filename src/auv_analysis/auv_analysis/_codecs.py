@@ -16,11 +16,14 @@ from auv_bag.serialize import raw_string
 from auv_common.core.acoustic import decode_packet, MODE_TRACK
 # Odometry state, JointState command, stamps, the ocean current (TwistStamped)
 from auv_common.core.codecs import raw_cmd, raw_odom_state, raw_stamp_ns, raw_twist_linear_xy
+# the sim clock's live set /sim/alive (std_msgs/String, JSON events), as alive_at reads it
+from auv_common.core.lockstep import alive_at, parse_alive
 # scenario names given to --scenario
 from auv_common.core.util import find_config
 
 __all__ = ['raw_cmd', 'raw_odom_state', 'raw_stamp_ns', 'raw_twist_linear_xy',
-           'decode_packet', 'MODE_TRACK', 'raw_string', 'raw_target', 'find_config']
+           'decode_packet', 'MODE_TRACK', 'raw_string', 'raw_target', 'find_config',
+           'parse_alive', 'alive_at']
 
 
 def raw_target(buf: bytes) -> list:

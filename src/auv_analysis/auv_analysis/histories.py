@@ -14,7 +14,10 @@ matched by ``header.stamp`` (sim time ``t_k = k dt``, docs/INTERFACES.md, "Step 
 * the mode: from the acoustic packets ``/acomms/auvN/state`` (stamped, exact step) when
   recorded; else ``/auvN/mode`` (std_msgs/String, latched, published on change, no stamp),
   placed at the step of the latest sim time seen before it in the bag (the last ``/clock`` or
-  odometry stamp in log-time order); forward-filled, ``search`` until the first one.
+  odometry stamp in log-time order); forward-filled, ``search`` until the first one;
+* ``/sim/alive`` (std_msgs/String, latched, the sim clock's live set: JSON events ``[N, k,
+  up]``) -> ``Histories.alive[k, N]``, decoded with the graph's own ``parse_alive`` /
+  ``alive_at`` (the last message holds every event); None for a bag without it.
 
 The step grid is the union of the steps of every ``/auvN/odom`` stamp. Trailing steps that
 are incomplete (a vehicle's odometry there but not its command or reference, or no target
@@ -42,13 +45,15 @@ from auv_analysis.metrics import Histories
 from auv_analysis.run_info import DEFAULT_L, DEFAULT_W
 
 __all__ = ['AnalyzeError', 'histories_from_messages', 'route', 'collect', 'Streams',
-           'VEHICLE_TOPIC', 'PACKET_TOPIC', 'TARGET_TOPIC', 'CLOCK_TOPIC', 'CURRENT_TOPIC']
+           'VEHICLE_TOPIC', 'PACKET_TOPIC', 'TARGET_TOPIC', 'CLOCK_TOPIC', 'CURRENT_TOPIC',
+           'ALIVE_TOPIC']
 
 VEHICLE_TOPIC = re.compile(r'^/auv(\d+)/(odom|cmd|reference|mode)$')
 PACKET_TOPIC = re.compile(r'^/acomms/auv(\d+)/state$')   # the packet carries the mode, stamped
 TARGET_TOPIC = '/target/odom'
 CLOCK_TOPIC = '/clock'
 CURRENT_TOPIC = '/ocean/current'
+ALIVE_TOPIC = '/sim/alive'
 
 
 class AnalyzeError(ValueError):
@@ -65,6 +70,8 @@ def route(topic: str) -> Optional[tuple]:
         return 'clock', None
     if topic == CURRENT_TOPIC:
         return 'current', None
+    if topic == ALIVE_TOPIC:
+        return 'alive', None
     m = PACKET_TOPIC.match(topic)
     if m is not None:
         return 'packet', int(m.group(1))
@@ -84,6 +91,7 @@ class Streams:
     packet_modes: list = field(default_factory=list)    # (vehicle, stamp ns, 0/1)
     slots: dict = field(default_factory=dict)           # vehicle -> {ns: (along, cross)}
     current: dict = field(default_factory=dict)         # ns -> (Vx, Vy)
+    alive: Optional[dict] = None                        # parse_alive of the last /sim/alive
     now_ns: Optional[int] = None                        # latest sim time seen so far
 
     def _advance(self, ns: int) -> None:
@@ -94,6 +102,9 @@ class Streams:
         if kind == 'mode':                       # unstamped: at the latest sim time seen
             mode = 1 if codecs.raw_string(data).strip().lower() == 'track' else 0
             self.mode_events.append((i, self.now_ns, mode))
+            return
+        if kind == 'alive':                      # latched; each message holds every event
+            self.alive = codecs.parse_alive(codecs.raw_string(data))
             return
         ns = codecs.raw_stamp_ns(data)
         if kind == 'odom':
@@ -126,7 +137,7 @@ def collect(messages: Iterable[tuple[str, int, bytes]], source: str) -> Streams:
             continue
         try:
             streams.take(where[0], where[1], data)
-        except (struct.error, IndexError, ValueError, TypeError) as exc:
+        except (struct.error, IndexError, KeyError, ValueError, TypeError) as exc:
             raise AnalyzeError(f'{source}: malformed message on {topic}: '
                                f'{str(exc).splitlines()[0] if str(exc) else type(exc).__name__}'
                                ) from None
@@ -251,6 +262,14 @@ def _slot_offsets(s: Streams, vehicles: list[int], grid: np.ndarray,
     return out
 
 
+def _alive(s: Streams, vehicles: list[int], grid: np.ndarray) -> np.ndarray | None:
+    """(n, N) bool: who the sim clock had in the run at each step; None without /sim/alive."""
+    if s.alive is None:
+        return None
+    return np.array([[codecs.alive_at(s.alive, i, int(k)) for i in vehicles] for k in grid],
+                    dtype=bool).reshape(len(grid), len(vehicles))
+
+
 def _slots(track_slots: Any, vehicles: list[int], W: float) -> np.ndarray:
     """Track slot per Histories column: rows of ``track_slots`` by index, else line abreast."""
     if track_slots is not None:
@@ -299,5 +318,6 @@ def histories_from_messages(messages: Iterable[tuple[str, int, bytes]], *,
                   lead=np.argmax(present, axis=1).astype(np.int16), L=float(L), W=float(W),
                   track_slots=_slots(track_slots, vehicles, W),
                   slot_offset=_slot_offsets(s, vehicles, st.grid, dt * 1e9), current=water,
+                  alive=_alive(s, vehicles, st.grid),
                   extra={'vehicles': vehicles, 'dt': dt}, **arrays, **limits)
     return h, notes + filled + mode_notes

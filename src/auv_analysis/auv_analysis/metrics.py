@@ -323,6 +323,9 @@ def compute_metrics(h: Histories, links: dict | None = None) -> dict:
     }
     if links is not None:
         out['links'] = link_metrics(links)
+    live = liveness_metrics(h)
+    if live is not None:
+        out['liveness'] = live
     water = current_metrics(h)
     if water is not None:
         out['current'] = water
@@ -348,6 +351,49 @@ def current_metrics(h: Histories) -> dict | None:
             'speed_mean_mps': float(speed.mean()), 'speed_min_mps': float(speed.min()),
             'speed_max_mps': float(speed.max()),
             'direction_mean_deg': float(np.degrees(np.arctan2(mean[1], mean[0])))}
+
+
+def liveness_metrics(h: Histories) -> dict | None:
+    """
+    Return who was down when: each vehicle's outages and every change of the live set.
+
+    From ``h.alive`` (the runner's live set, or the sim clock's ``/sim/alive`` in a bag).
+    ``outages``: ``{'auvN': [{'down_s', 'back_s', 'duration_s'}]}`` (``back_s`` None: still
+    down at the end; ``duration_s`` = steps down x dt); ``changes``: ``[{'t_s', 'from',
+    'to'}]``, the vehicles up before and from that step (a set down at the first step
+    counts as a change from every vehicle).  None (no key in :func:`compute_metrics`) when
+    ``h.alive`` is None or every vehicle was up throughout.  Vehicle names: ``auv`` + the
+    index in ``h.extra['vehicles']`` (a bag's column -> vehicle), else the column.
+    """
+    if h.alive is None or len(h.t) == 0:
+        return None
+    alive = np.asarray(h.alive, bool)
+    if np.all(alive):
+        return None
+    t = np.asarray(h.t, float)
+    dt = float(t[1] - t[0]) if len(t) > 1 else 0.0
+    names = [int(v) for v in h.extra.get('vehicles', range(h.n_vehicles))]
+    outages: dict = {}
+    for j, i in enumerate(names):
+        col = np.concatenate([[True], alive[:, j], [True]])
+        downs = np.nonzero(col[:-2] & ~col[1:-1])[0]            # first down step
+        backs = np.nonzero(~col[1:-1] & col[2:])[0] + 1          # first step up again
+        spans = []
+        for a, b in zip(downs, backs):
+            back = float(t[b]) if b < len(t) else None
+            spans.append({'down_s': float(t[a]), 'back_s': back,
+                          'duration_s': float((b - a) * dt)})
+        if spans:
+            outages[f'auv{i}'] = spans
+    changes = []
+    prev = [f'auv{i}' for i in names]
+    for k in range(len(t)):
+        now = [f'auv{i}' for j, i in enumerate(names) if alive[k, j]]
+        if now != prev:
+            changes.append({'t_s': float(t[k]), 'from': prev, 'to': now})
+        prev = now
+    return {'outages': outages, 'changes': changes,
+            'alive_final': [f'auv{i}' for j, i in enumerate(names) if alive[-1, j]]}
 
 
 def alive_spacing_error(h: Histories, alive: np.ndarray) -> np.ndarray:
@@ -471,6 +517,14 @@ def summary_lines(m: dict) -> list[str]:
                          f'{v["cross_error_steady_m"]:+.3f} m (max |.| '
                          f'{v["along_error_max_steady_m"]:.3f} / '
                          f'{v["cross_error_max_steady_m"]:.3f} m)')
+    live = m.get('liveness')
+    if live is not None:
+        spans = [f'{name} down {o["down_s"]:.1f}-'
+                 + (f'{o["back_s"]:.1f} s' if o['back_s'] is not None else 'end')
+                 + f' ({o["duration_s"]:.1f} s)'
+                 for name, outs in live['outages'].items() for o in outs]
+        lines.append(f'liveness: {"; ".join(spans)}; {len(live["changes"])} formation '
+                     f'change(s), up at the end: {", ".join(live["alive_final"]) or "none"}')
     for v in m['vehicles']:
         st = v['settling_time_s']
         lines.append(

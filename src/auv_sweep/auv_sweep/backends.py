@@ -262,31 +262,6 @@ def run_runner(data: dict, base: Path) -> tuple[dict, Series]:
     return json_ready(metrics), series_from_histories(result.histories)
 
 
-def _alive_from_bag(reader_path: Path, h) -> np.ndarray | None:
-    """(n, N) live set of a bag from the last ``/sim/alive`` message, or None."""
-    from auv_bag.reader import BagReader
-    reader = BagReader(reader_path)
-    try:
-        if '/sim/alive' not in reader.topics():
-            return None
-        last = None
-        for _topic, _type, _t, msg in reader.messages(topics=['/sim/alive']):
-            last = msg
-    finally:
-        reader.close()
-    if last is None:
-        return None
-    events = sorted((int(k), int(j), bool(a)) for j, k, a in json.loads(last.data)['events'])
-    dt = float(h.extra.get('dt', h.t[1] - h.t[0]))
-    steps = np.rint(np.asarray(h.t) / dt).astype(int)
-    column = {int(v): c for c, v in enumerate(h.extra.get('vehicles', range(h.n_vehicles)))}
-    alive = np.ones((len(steps), h.n_vehicles), bool)
-    for k, j, up in events:
-        if j in column:
-            alive[steps >= k, column[j]] = up
-    return alive
-
-
 def _info(loaded) -> dict:
     """Return what the evaluation reports of a loaded run (kind, scenario, notes)."""
     return {'kind': loaded.kind, 'scenario': loaded.scenario, 'config': loaded.config,
@@ -297,13 +272,10 @@ def _load_bag(bag: Path, scenario=None):
     from auv_analysis.histories import AnalyzeError
     from auv_analysis.inputs import load_bag
     try:
-        loaded = load_bag(bag, scenario=scenario)
+        loaded = load_bag(bag, scenario=scenario)      # h.alive: the bag's /sim/alive
         h, info = loaded.histories, _info(loaded)
-        alive = _alive_from_bag(bag, h)
     except (AnalyzeError, OSError, ValueError) as exc:
         raise RunLoadError(' '.join(str(exc).split())) from None
-    if alive is not None:
-        h.alive = alive
     return h, info
 
 
