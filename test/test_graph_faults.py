@@ -173,6 +173,16 @@ def _lost_vehicle_run(tmp_path, victim):
     reader = BagReader(bag)
     topics = {t for t, *_ in reader.messages()}
     assert f'/auv{lead}/odom' in topics and '/clock' in topics
+    # the analysis reads the clock's /sim/alive: the victim down from k_down, never back
+    from auv_analysis.inputs import load_bag
+    from auv_analysis.metrics import compute_metrics
+    h = load_bag(bag).histories
+    live = compute_metrics(h)['liveness']
+    assert live['outages'] == {f'auv{victim}': [
+        {'down_s': pytest.approx(k_down * g.dt), 'back_s': None,
+         'duration_s': pytest.approx(h.t[-1] + g.dt - k_down * g.dt)}]}, live
+    assert [c['t_s'] for c in live['changes']] == [pytest.approx(k_down * g.dt)], live
+    assert live['alive_final'] == [f'auv{i}' for i in survivors], live
     return g
 
 

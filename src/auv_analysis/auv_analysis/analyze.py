@@ -27,6 +27,10 @@ attachment, else from the scenario file stored in it (read as plain YAML), else 
 
 Errors (missing path, not a bag, truncated or corrupt bag, no vehicle topics) print one
 line ``analyze: <path>: <what is wrong>; expected ..., found ...`` on stderr and exit 2.
+A bag with a corrupt chunk (CRC mismatch, not decompressible: skipped by the reader) is
+such an error, ``incomplete recording: skipped N MCAP chunk(s) as corrupt, M message(s)
+lost: ...``; ``--recover`` analyses the rest (the line becomes a note ``lost: ...``, and
+``--require-complete`` exits 1 on it).
 Pure module: imports neither ``rclpy`` nor any ``*_msgs`` package.
 """
 
@@ -138,8 +142,9 @@ def build_parser(prog: str = 'analyze') -> argparse.ArgumentParser:
                          'steps at the end: the recording lacks the end of the run')
     ap.add_argument('--recover', action='store_true',
                     help='read a bag whose recorder was killed (no summary/footer, no '
-                         'metadata.yaml): every complete chunk, linearly; what was lost is '
-                         'printed as a note')
+                         'metadata.yaml): every complete chunk, linearly; and analyse a bag '
+                         'with corrupt chunks without them; what was lost is printed as a '
+                         'note')
     ap.add_argument('--scenario', default=None,
                     help='run.json, scenario name or YAML for a bag that stores no run '
                          'description (default: L = 15 m, W = 10 m, line abreast)')
@@ -159,7 +164,7 @@ def _report(res: Analysis, args) -> int:
         print(f'figures: {len(res.figures)} in {res.out_dir}')
         for p in res.figures:
             print(f'  {p}')
-    gaps = [n for n in res.notes if n.startswith('dropped')]
+    gaps = [n for n in res.notes if n.startswith(('dropped', 'lost'))]
     if args.require_complete and gaps:
         print(f'analyze: {args.path}: incomplete recording: {"; ".join(gaps)}',
               file=sys.stderr)

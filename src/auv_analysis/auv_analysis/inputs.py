@@ -163,9 +163,14 @@ def load_bag(path: Path, scenario: Optional[str] = None, recover: bool = False) 
         raise AnalyzeError(f'{path}: no vehicle topics; expected /auvN/odom '
                            f'(nav_msgs/msg/Odometry), found {names}')
     info = _bag_run_info(reader, path, max(vehicles) + 1, scenario)
-    h, notes = histories_from_messages(_in_log_time_order(reader, topics), source=str(path),
-                                       **info.histories_kwargs())
+    messages = _in_log_time_order(reader, topics)
+    lost = reader.integrity_line()          # corrupt chunks skipped while reading
+    if lost is not None and not recover:
+        raise AnalyzeError(f'{path}: incomplete recording: {lost}; expected intact chunks '
+                           f'(--recover analyses the rest)')
+    h, notes = histories_from_messages(messages, source=str(path), **info.histories_kwargs())
     return Loaded(histories=h, kind='bag', scenario=info.scenario, config=info.source,
                   plant=info.plant,
-                  notes=[f'recovered: {w}' for w in reader.warnings] + list(info.notes) + notes,
+                  notes=([f'lost: {lost}'] if lost else [])
+                  + [f'recovered: {w}' for w in reader.warnings] + list(info.notes) + notes,
                   topics=sorted(topics))

@@ -8,8 +8,11 @@ Usage::
 Prints files, size, storage, distro, duration, start and end (local time and epoch seconds),
 message count and, per topic, type, count and serialization format, as ``ros2 bag info`` does;
 then what this project adds: the MCAP chunk compression, the attachments (name, media type,
-size) and the metadata records.  ``--recover`` reads a bag whose recorder was killed (its
-warnings go to stderr).  Errors: one line ``info: error: ...`` on stderr, exit 2.
+size) and the metadata records, and the integrity of the chunks: every chunk is read and
+CRC-checked; corrupt ones are listed (``Corrupt chunks:``, where, why and the messages their
+index says they held) and one ``info: warning:`` line goes to stderr.  ``--recover`` reads a
+bag whose recorder was killed (its warnings go to stderr).  Errors: one line
+``info: error: ...`` on stderr, exit 2.
 
 Pure module (no ROS).
 """
@@ -49,7 +52,8 @@ def format_time(ns: int) -> str:
 
 
 def bag_summary(reader: BagReader) -> Dict[str, Any]:
-    """Return the facts :func:`format_summary` prints, as plain data."""
+    """Return the facts :func:`format_summary` prints, as plain data (reads every chunk)."""
+    corrupt = reader.check_chunks()
     info = reader.bag_metadata()
     files = reader.mcap_files
     compression = sorted({c or 'none' for f in files for c in f.compression}) or ['none']
@@ -68,6 +72,9 @@ def bag_summary(reader: BagReader) -> Dict[str, Any]:
         'attachments': [(a.name, a.media_type, len(a.data)) for a in reader.attachments()],
         'metadata': reader.metadata(),
         'recovered': reader.recovered,
+        'chunks': reader.chunk_count,
+        'corrupt_chunks': [c.describe() for c in corrupt],
+        'lost_messages': reader.lost_messages,
     }
 
 
@@ -104,6 +111,13 @@ def format_summary(s: Dict[str, Any]) -> str:
     out += _rows('Metadata', [
         f'{name}: ' + ', '.join(f'{k}={_short(v)}' for k, v in data.items())
         for name, data in sorted(s['metadata'].items())] or ['none'])
+    chunks = s.get('chunks')
+    if s.get('corrupt_chunks'):
+        out += _rows('Corrupt chunks', [
+            f'{len(s["corrupt_chunks"])}' + (f' of {chunks}' if chunks is not None else '')
+            + f' skipped, {s["lost_messages"]} message(s) lost'] + s['corrupt_chunks'])
+    elif chunks is not None:
+        out += _rows('Chunks', [f'{chunks}, CRC checked'])
     if s['recovered']:
         out += _rows('Recovered', ['yes: read linearly, the unfinished tail is lost'])
     return '\n'.join(out)
@@ -123,7 +137,10 @@ def main(argv=None) -> int:
         return 2
     for warning in reader.warnings:
         print(f'info: warning: {warning}', file=sys.stderr)
-    print(format_summary(bag_summary(reader)))
+    summary = bag_summary(reader)
+    if reader.corrupt_chunks:
+        print(f'info: warning: {args.bag}: {reader.integrity_line()}', file=sys.stderr)
+    print(format_summary(summary))
     return 0
 
 

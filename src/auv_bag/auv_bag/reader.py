@@ -7,6 +7,12 @@ summary and footer.  :class:`BagReader` refuses it with a one-line :class:`BagEr
 chunk linearly without the index, sets ``.recovered`` and lists what was lost in ``.warnings``;
 :func:`auv_bag.rewrite.rewrite_bag` turns such a bag into a valid, indexed one.
 
+Corrupt chunks: every chunk is CRC-checked as it is read (``validate_crcs``, on by default);
+a chunk that fails the check, does not decompress or does not parse is skipped, not read as
+data, and listed in :attr:`BagReader.corrupt_chunks` (with the messages its index says it
+held: :attr:`BagReader.lost_messages`); :meth:`BagReader.check_chunks` reads every chunk
+once to find them all up front (``info`` does).
+
 Pure module: rclpy and mcap_ros2 are imported only by :meth:`BagReader.messages`.
 """
 
@@ -18,7 +24,7 @@ from typing import Any, Dict, Iterable, Iterator, List, Optional
 
 from auv_bag.base import (
     Attachment, BagError, BagMessage, load_yaml, RawMessage, ROSBAG2_RECORD, TopicInfo)
-from auv_bag.mcapfile import check_mcap, McapFile
+from auv_bag.mcapfile import check_mcap, CorruptChunk, McapFile
 from auv_bag.metadata import FILE_NAME, read_metadata
 from auv_bag.qos import parse_qos_profiles
 from auv_bag.schema import get_message_class
@@ -55,6 +61,9 @@ class BagReader:
         Read a bag whose writer was killed (no ``metadata.yaml``, MCAP without summary) linearly,
         up to the last complete chunk.  ``.recovered`` is then True and ``.warnings`` says what
         was missing.  Without it such a bag raises :class:`BagError`.
+    validate_crcs : bool
+        Check each chunk's CRC when it is read (default); a mismatch skips the chunk
+        (:attr:`corrupt_chunks`).  False reads a chunk without checking it.
 
     Raises
     ------
@@ -63,14 +72,14 @@ class BagReader:
 
     """
 
-    def __init__(self, path, *, recover: bool = False):
+    def __init__(self, path, *, recover: bool = False, validate_crcs: bool = True):
         self.path = Path(path)
         self.recovered = False
         self.warnings: List[str] = []
         self._info: Optional[Dict[str, Any]] = None
         if not self.path.exists():
             raise BagError(f'{self.path}: no such bag (path not found)')
-        self._files = [McapFile(p, recover) for p in self._file_paths(recover)]
+        self._files = [McapFile(p, recover, validate_crcs) for p in self._file_paths(recover)]
         for f in self._files:
             if f.problem is not None:
                 self.recovered = True
@@ -182,6 +191,37 @@ class BagReader:
     def mcap_files(self) -> List[McapFile]:
         """Return the :class:`~auv_bag.mcapfile.McapFile` of each file (size, compression, lib)."""
         return list(self._files)
+
+    @property
+    def corrupt_chunks(self) -> List[CorruptChunk]:
+        """Return the chunks skipped as corrupt so far (all of them after check_chunks)."""
+        return [c for f in self._files for c in f.corrupt.values()]
+
+    @property
+    def lost_messages(self) -> int:
+        """Return the messages of the corrupt chunks (their indexes' count; unknown as 0)."""
+        return sum(max(c.messages, 0) for c in self.corrupt_chunks)
+
+    @property
+    def chunk_count(self) -> Optional[int]:
+        """Return the chunks of the bag's files (None when not known before a full read)."""
+        counts = [f.n_chunks for f in self._files]
+        return None if any(c is None for c in counts) else sum(counts)
+
+    def check_chunks(self) -> List[CorruptChunk]:
+        """Read every chunk once (decompress, CRC, parse); return the corrupt ones."""
+        for f in self._files:
+            f.check_chunks()
+        return self.corrupt_chunks
+
+    def integrity_line(self) -> Optional[str]:
+        """Return one line on the corrupt chunks skipped so far, or None when there are none."""
+        bad = self.corrupt_chunks
+        if not bad:
+            return None
+        of = f' of {self.chunk_count}' if self.chunk_count is not None else ''
+        return (f'skipped {len(bad)}{of} MCAP chunk(s) as corrupt, {self.lost_messages} '
+                f'message(s) lost: ' + '; '.join(c.describe() for c in bad))
 
     def bag_metadata(self) -> Dict[str, Any]:
         """Return the ``rosbag2_bagfile_information`` mapping (from metadata.yaml or the MCAP)."""

@@ -43,7 +43,7 @@ def test_summary_has_what_ros2_bag_info_shows(bag):
     labels = [line[:19].rstrip() for line in lines if not line.startswith(' ')]
     assert labels == ['Files:', 'Bag size:', 'Storage id:', 'ROS Distro:', 'Duration:',
                       'Start:', 'End:', 'Messages:', 'Topic information:', 'Service:',
-                      'Compression:', 'Attachments:', 'Metadata:']
+                      'Compression:', 'Attachments:', 'Metadata:', 'Chunks:']
     assert lines[0] == 'Files:             run_0.mcap'
     assert 'Storage id:        mcap' in lines and 'ROS Distro:        jazzy' in lines
     assert 'Duration:          0.950000000s' in lines
@@ -53,6 +53,7 @@ def test_summary_has_what_ros2_bag_info_shows(bag):
     assert ('                   Topic: /auv0/odom | Type: nav_msgs/msg/Odometry | Count: 20 | '
             'Serialization Format: cdr') in lines
     assert 'Compression:       zstd (MCAP chunks)' in lines
+    assert lines[-1] == 'Chunks:            1, CRC checked'
     assert any(line.startswith('Attachments:       run.json (application/json, 12 B)')
                for line in lines)
     meta = next(line for line in lines if line.startswith('Metadata:'))
