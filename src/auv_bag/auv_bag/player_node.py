@@ -98,6 +98,7 @@ class Player(Node):
             raise PlayerError(f'start_offset {self.cfg.start_offset_ns / 1e9} s is outside the '
                               f'bag (duration {self.reader.duration_ns / 1e9:.3f} s)')
         self._pubs, self._latched, self._keep_all = {}, set(), set()
+        self._warned_lost = False                   # corrupt chunks skipped: said once
         self._make_publishers()
         self._clock_pub = None
         if self.synth_clock:
@@ -213,6 +214,10 @@ class Player(Node):
             else:
                 self._pubs[event.message.topic].publish(event.message.data)
                 self.published += 1
+        lost = self.reader.integrity_line()
+        if lost is not None and not self._warned_lost:
+            self._warned_lost = True
+            print(f'player: warning: {self.cfg.bag}: {lost}', file=sys.stderr, flush=True)
 
     def play(self) -> int:
         """Play (and loop) until done or stopped; returns the number of messages published."""

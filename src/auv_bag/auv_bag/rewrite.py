@@ -22,7 +22,8 @@ def rewrite_bag(src, dst, *, recover: bool = True, compression: str = 'none',
 
     Topics, QoS, attachments, metadata records, custom data and both timestamps of every
     message are carried over; a recovered source is noted in ``custom_data``
-    (``auv_bringup.recovered_from``).
+    (``auv_bringup.recovered_from``), corrupt chunks of the source that were skipped in
+    ``auv_bag.corrupt_chunks_skipped`` (:meth:`BagReader.integrity_line`).
     """
     reader = BagReader(src, recover=recover)
     with BagWriter(dst, compression=compression,
@@ -40,4 +41,7 @@ def rewrite_bag(src, dst, *, recover: bool = True, compression: str = 'none',
             writer.set_custom_data('auv_bringup.recovered_from', str(Path(src)))
         for m in reader.raw_messages():
             writer.write(m.topic, m.data, m.log_time_ns, m.publish_time_ns)
+        lost = reader.integrity_line()
+        if lost is not None:
+            writer.set_custom_data('auv_bag.corrupt_chunks_skipped', lost)
         return writer.close()

@@ -124,3 +124,13 @@ def test_info_lists_the_corrupt_chunk(damaged):
     rows = [ln for ln in p.stdout.splitlines() if ln.startswith('Corrupt chunks:')]
     assert rows and rows[0].endswith(f'skipped, {len(lost)} message(s) lost'), p.stdout
     assert f'chunk at byte {ci.chunk_start_offset}' in p.stdout
+
+
+def test_rewrite_keeps_the_rest_and_notes_the_loss(damaged, tmp_path):
+    from auv_bag.rewrite import rewrite_bag
+    path, ci, lost = damaged
+    rewrite_bag(path, tmp_path / 'copy')
+    copy = BagReader(tmp_path / 'copy')
+    assert copy.message_count == N - len(lost) and copy.check_chunks() == []
+    note = copy.bag_metadata()['custom_data']['auv_bag.corrupt_chunks_skipped']
+    assert note.startswith('skipped 1 of ') and f'{len(lost)} message(s) lost' in note
