@@ -23,6 +23,7 @@
        auv_bringup is not declared: it depends on this package, and the workspace test
        suite (make test) runs with everything built. -->
   <test_depend>geometry_msgs</test_depend>
+  <test_depend>python3-mcap</test_depend>
   <test_depend>nav_msgs</test_depend>
   <test_depend>sensor_msgs</test_depend>
   <test_depend>std_msgs</test_depend>

@@ -22,7 +22,6 @@
   <exec_depend>python3-distributed</exec_depend>
   <exec_depend>python3-tqdm</exec_depend>
   <exec_depend>auv_analysis</exec_depend>
-  <exec_depend>auv_bag</exec_depend>
   <exec_depend>auv_common</exec_depend>
 
   <test_depend>ament_flake8</test_depend>

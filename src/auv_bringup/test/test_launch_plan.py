@@ -8,7 +8,7 @@ from auv_bringup.launch_plan import (
 import pytest
 
 COMPONENTS = {'dynamics_sim', 'lq_controller', 'formation_planner', 'target_sim',
-              'sim_clock'}
+              'acoustic_channel', 'sim_clock'}
 
 
 def _err(argv) -> str:
@@ -87,21 +87,27 @@ def test_out_dir_refused_when_not_empty(tmp_path):
     assert default_out('scenarios/foo.yaml', 'T') == 'runs/foo-T'
 
 
+def test_the_components_are_the_containers():
+    """The set above is what ``graph_container`` can hold (its entry points)."""
+    from auv_bringup.launcher import components
+    assert components() == COMPONENTS
+
+
 def test_layouts():
     nodes = graph_nodes(3, record=True)
     proc = plan_processes(nodes, 'process', COMPONENTS)
-    assert len(proc) == len(nodes) == 12
+    assert len(proc) == len(nodes) == 13
     assert proc[-1].has_clock and proc[-1].label == 'sim_clock'
     veh = plan_processes(nodes, 'vehicle', COMPONENTS)
-    assert [s.label for s in veh] == ['auv0', 'auv1', 'auv2', 'target_sim', 'recorder',
-                                      'sim_clock']
+    assert [s.label for s in veh] == ['auv0', 'auv1', 'auv2', 'target_sim',
+                                      'acoustic_channel', 'recorder', 'sim_clock']
     assert veh[1].fqns == ('/auv1/dynamics_sim', '/auv1/lq_controller',
                            '/auv1/formation_planner')
     assert veh[1].container and veh[1].vehicle == 1 and veh[3].vehicle is None
-    assert veh[4].is_recorder and not veh[4].container
+    assert veh[5].is_recorder and not veh[5].container
     single = plan_processes(nodes, 'single', COMPONENTS)
     assert [s.label for s in single] == ['recorder', 'container']
-    assert single[-1].has_clock and len(single[-1].nodes) == 11
+    assert single[-1].has_clock and len(single[-1].nodes) == 12
     # every node is in exactly one process of every layout
     for specs in (proc, veh, single):
         assert sorted(f for s in specs for f in s.fqns) == sorted(
@@ -127,13 +133,13 @@ def test_commands():
 
 def test_capacity_refuses_more_than_memavailable():
     specs30 = plan_processes(graph_nodes(30), 'process', COMPONENTS)
-    assert len(specs30) == 93
+    assert len(specs30) == 94
     est = estimate_mb(specs30)
     cap = estimate_capacity(specs30, int(est * 1024 * 0.9), 2, 'process',
-                            {'process': 93, 'vehicle': 33, 'single': 2})
+                            {'process': 94, 'vehicle': 34, 'single': 2})
     assert cap.verdict == 'refuse', cap
-    assert 'only' in cap.text and '--layout vehicle: 33 processes' in cap.text
-    assert '93 processes (process layout, 93 nodes)' in cap.text
+    assert 'only' in cap.text and '--layout vehicle: 34 processes' in cap.text
+    assert '94 processes (process layout, 94 nodes)' in cap.text
     warn = estimate_capacity(specs30, int(est * 1024 * 1.5), 2)
     assert warn.verdict == 'warn' and 'slow' in warn.text
     small = plan_processes(graph_nodes(3), 'single', COMPONENTS)
@@ -178,5 +184,5 @@ def test_verdict_of_a_large_failed_run_stays_short():
     assert code == FAILED and len(lines) == 2, lines
     assert lines[0].startswith('FAILED: [sim_clock] FAILED start timeout') and \
         len(lines[0]) <= 600 and lines[0].endswith('...')
-    assert lines[1].startswith('93 processes did not exit cleanly: auv0_dynamics_sim '
-                               '(killed by SIGKILL), ') and lines[1].endswith('(93 in all)')
+    assert lines[1].startswith('94 processes did not exit cleanly: auv0_dynamics_sim '
+                               '(killed by SIGKILL), ') and lines[1].endswith('(94 in all)')
