@@ -1,4 +1,5 @@
-"""auv_interfaces/msg/AcousticPacket and AcousticDelivery <-> plain Python values.
+"""
+auv_interfaces/msg/AcousticPacket and AcousticDelivery <-> plain Python values.
 
 Pure module (standard library only, :mod:`auv_common.core.cdr`): nodes publish the bytes
 with ``Publisher.publish(bytes)`` and take them from ``raw=True`` subscriptions; every
@@ -56,7 +57,8 @@ _TWO_PI = 2.0 * math.pi
 
 @dataclass(frozen=True)
 class TargetFields:
-    """A target estimate as the packet carries it (auv_interfaces/msg/TargetEstimate).
+    """
+    A target estimate as the packet carries it (auv_interfaces/msg/TargetEstimate).
 
     ``stamp_ns``: sim time (integer ns) of the last contact that went into it; ``x, y``:
     position in map (m); ``heading`` (rad, counter-clockwise from +x), ``speed`` (m/s) and
@@ -83,7 +85,8 @@ class TargetFields:
 
 @dataclass(frozen=True)
 class Packet:
-    """One acoustic packet (auv_interfaces/msg/AcousticPacket) as plain values.
+    """
+    One acoustic packet (auv_interfaces/msg/AcousticPacket) as plain values.
 
     ``state`` = (u, v, r, X, Y, psi); ``slot_offset`` = (along, cross) m; ``target`` None:
     no estimate.
@@ -127,7 +130,7 @@ class Delivery:
 
 
 def _flat(values):
-    """A 4x4 nested sequence (or numpy array) or 16 values -> an iterable of 16 values."""
+    """Return the 16 values of a 4x4 nested sequence (or numpy array) or of 16 values."""
     values = list(values)
     if values and not isinstance(values[0], (int, float)) and hasattr(values[0], '__len__'):
         return [v for row in values for v in row]
@@ -208,7 +211,8 @@ MIN_PACKET_SIZE = 320
 
 
 def encode_packet(p: Packet, frame_id: str = 'map') -> bytes:
-    """Serialized auv_interfaces/msg/AcousticPacket.
+    """
+    Serialize an auv_interfaces/msg/AcousticPacket.
 
     Raises ValueError when a value does not fit its field (e.g. sender outside uint16).
     """
@@ -221,13 +225,14 @@ def encode_packet(p: Packet, frame_id: str = 'map') -> bytes:
 
 
 def decode_packet(buf) -> Packet:
-    """Serialized AcousticPacket -> :class:`Packet` (:class:`CdrError` when malformed)."""
+    """Deserialize an AcousticPacket to a :class:`Packet` (:class:`CdrError` if malformed)."""
     return Reader(buf).checked(read_packet, 'auv_interfaces/msg/AcousticPacket')
 
 
 def encode_delivery(stamp_ns: int, receiver: int, packets, frame_id: str = 'map',
                     packet_frame_id: str = 'map') -> bytes:
-    """Serialized auv_interfaces/msg/AcousticDelivery of ``packets`` (:class:`Packet`).
+    """
+    Serialize an auv_interfaces/msg/AcousticDelivery of ``packets`` (:class:`Packet`).
 
     Raises ValueError when a value does not fit its field.
     """
@@ -291,6 +296,5 @@ def _read_delivery(r: Reader) -> Delivery:
 
 
 def decode_delivery(buf) -> Delivery:
-    """Serialized AcousticDelivery -> :class:`Delivery` (:class:`CdrError` when malformed)."""
+    """Deserialize an AcousticDelivery to a :class:`Delivery` (:class:`CdrError` if malformed)."""
     return Reader(buf).checked(_read_delivery, 'auv_interfaces/msg/AcousticDelivery')
-

@@ -1,4 +1,5 @@
-"""The graph's topics in one table (pure, no ROS): names, types, QoS, who writes and reads.
+"""
+The graph's topics in one table (pure, no ROS): names, types, QoS, who writes and reads.
 
 The nodes take their start-up consumers from it (a publisher is ready when the nodes
 listed here have matched it), the sim clock its list of graph nodes, the recorder the
@@ -32,7 +33,7 @@ class Topic:
 
     key: str                    # short name the code uses
     name: str
-    type: str
+    type: str                   # noqa: A003 - ``pkg/msg/Type``, a field name callers use
     qos: str
     producer: str
     consumers: tuple = ()       # graph nodes that must be matched before the run
@@ -84,7 +85,7 @@ TOPICS: tuple[Topic, ...] = (
           'lockstep', '/auv{i}/formation_planner',
           note='the slot, the reference and the line to the lead, every viz_period steps'),
     Topic('ready', '/sim/ready', 'std_msgs/msg/String', 'ready', 'every graph node',
-          ('/sim_clock',), note='start-up barrier: each node\'s name once it is matched'),
+          ('/sim_clock',), note="start-up barrier: each node's name once it is matched"),
     Topic('status', '/sim/status', 'std_msgs/msg/String', 'latched', '/sim_clock',
           note='waiting / running / done: N steps ... / failed: ...'),
     Topic('alive', '/sim/alive', 'std_msgs/msg/String', 'latched', '/sim_clock',
@@ -96,7 +97,7 @@ _BY_KEY = {t.key: t for t in TOPICS}
 
 
 def topic(key: str, i: int | None = None) -> str:
-    """The topic name of ``key`` for vehicle ``i``."""
+    """Return the topic name of ``key`` for vehicle ``i``."""
     return _BY_KEY[key].name.format(i=i)
 
 
@@ -107,7 +108,7 @@ def expected_nodes(n_vehicles: int, extra: tuple = ()) -> list[str]:
 
 
 def consumers(key: str, i: int, n_vehicles: int = 0, lockstep: bool = True) -> list[str]:
-    """The graph nodes that read topic ``key`` of vehicle ``i`` (matched before the run)."""
+    """Return the graph nodes reading topic ``key`` of vehicle ``i`` (matched before the run)."""
     t = _BY_KEY[key]
     names = list(t.consumers) + (list(t.lockstep_consumers) if lockstep else [])
     out = []
@@ -120,7 +121,8 @@ def consumers(key: str, i: int, n_vehicles: int = 0, lockstep: bool = True) -> l
 
 
 def producers(name: str) -> tuple[str, ...]:
-    """Return the graph node(s) that publish the topic ``name`` (empty: none or many).
+    """
+    Return the graph node(s) that publish the topic ``name`` (empty: none or many).
 
     ``/auv3/cmd`` -> ``('/auv3/lq_controller',)``, ``/clock`` -> ``('/sim_clock',)``;
     topics every node writes (``/diagnostics``, ``/sim/ready``) and names not in the table
@@ -164,7 +166,7 @@ def lockstep_topics(n_vehicles: int) -> list[str]:
 
 
 def markdown_table() -> str:
-    """The topic table of docs/INTERFACES.md."""
+    """Return the topic table of docs/INTERFACES.md."""
     rows = ['| topic | type | QoS | from | to | per step | notes |',
             '|---|---|---|---|---|---|---|']
     for t in TOPICS:

@@ -1,4 +1,5 @@
-"""Who may publish a node's inputs: the per-publisher verdict of every checked input (pure).
+"""
+Who may publish a node's inputs: the per-publisher verdict of every checked input (pure).
 
 Every lockstep input of a graph node (and ``/clock``, ``/sim/alive``) is published by one
 node of the graph, named in the topic table (:func:`auv_common.core.topics.producers`).
@@ -48,7 +49,8 @@ class Verdict:
 
 
 class PublisherCheck:
-    """The publishers of one input topic and the verdict on each (decided once per GID).
+    """
+    The publishers of one input topic and the verdict on each (decided once per GID).
 
     Parameters
     ----------
@@ -63,6 +65,7 @@ class PublisherCheck:
         False for a producer that is never restarted (any second GID is a duplicate).
     unknown_timeout : float
         Wall seconds a GID may stay without a node name before it counts as foreign.
+
     """
 
     def __init__(self, topic: str, producers, trusted=(), restartable: bool = True,

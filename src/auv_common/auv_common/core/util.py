@@ -33,7 +33,8 @@ def wrap_scalar(angle: float) -> float:
 
 def check_number(owner: str, name: str, v, lo: float | None = None, strict: bool = False,
                  allow_inf: bool = False) -> None:
-    """Raise ``ValueError('<owner>.<name>: expected a finite number >= lo, found v')``.
+    """
+    Raise ``ValueError('<owner>.<name>: expected a finite number >= lo, found v')``.
 
     ``v`` must be a real number (not a bool), not NaN, finite unless ``allow_inf``, and
     ``>= lo`` (``> lo`` when ``strict``) when ``lo`` is given. Shared by the core configs'
@@ -50,7 +51,8 @@ def check_number(owner: str, name: str, v, lo: float | None = None, strict: bool
 
 
 def find_config(name: str, package: str) -> Path:
-    """Locate a shipped configuration file: ``share/<package>/config/<name>``.
+    """
+    Locate a shipped configuration file: ``share/<package>/config/<name>``.
 
     Search order: ``$AUV_CONFIG_DIR/<name>`` (a user's override), then the package's
     installed share directory (``ament_index_python.get_package_share_directory``; with
@@ -60,6 +62,7 @@ def find_config(name: str, package: str) -> Path:
     ------
     FileNotFoundError
         naming the file, the package and every place that was searched.
+
     """
     candidates = []
     env = os.environ.get('AUV_CONFIG_DIR')
@@ -90,12 +93,14 @@ class YamlFileError(ValueError):
 
 
 def read_text_utf8(path) -> str:
-    """Return the text of ``path`` decoded as UTF-8 (``OSError`` when it cannot be read).
+    """
+    Return the text of ``path`` decoded as UTF-8 (``OSError`` when it cannot be read).
 
     Raises
     ------
     YamlFileError
         ``<path>: not UTF-8 text: byte 0xNN at offset N (line L) cannot be decoded``.
+
     """
     p = Path(path)
     data = p.read_bytes()
@@ -144,13 +149,15 @@ _LOADER = []
 
 
 def parse_yaml_strict(text: str, source) -> object:
-    """YAML ``text`` (from ``source``, named in errors) -> data; duplicate keys refused.
+    """
+    YAML ``text`` (from ``source``, named in errors) -> data; duplicate keys refused.
 
     Raises
     ------
     YamlFileError
         ``<source>: duplicate key 'k' at line L (first at line F); expected each key once
         in a mapping`` or ``<source>: not valid YAML (line L): <problem>``.
+
     """
     import yaml
     if not _LOADER:
@@ -169,7 +176,8 @@ def parse_yaml_strict(text: str, source) -> object:
 
 
 def load_yaml_strict(path) -> object:
-    """Read a YAML file strictly: UTF-8 only, no duplicate keys (:func:`parse_yaml_strict`).
+    """
+    Read a YAML file strictly: UTF-8 only, no duplicate keys (:func:`parse_yaml_strict`).
 
     ``OSError`` when the file cannot be read; :class:`YamlFileError` (one line naming the
     file and the byte offset, or the key and its line) when its content is not usable.

@@ -1,4 +1,5 @@
-"""Raw subscriptions that say which publisher sent each message (its GID), for rclpy 7.1.
+"""
+Raw subscriptions that say which publisher sent each message (its GID), for rclpy 7.1.
 
 rclpy's ``take_message`` reads ``rmw_message_info_t`` but returns only its timestamps and
 sequence numbers: the publisher's GID (``publisher_gid``) is dropped, and rclpy 7.1 has no
@@ -111,7 +112,8 @@ def endpoint_gid(info) -> bytes:
 
 
 class _Done:
-    """The result of ``execute``: the callback has already run.
+    """
+    The result of ``execute``: the callback has already run.
 
     The Python executors ``await`` it (done at once); the ``EventsExecutor`` of rclpy 7.1
     wraps it in a ``Task`` and calls it (a no-op).
@@ -130,7 +132,8 @@ _DONE = _Done()
 
 
 class GidSubscription(Waitable):
-    """A raw subscription whose ``callback(data: bytes, gid: bytes)`` gets the publisher GID.
+    """
+    A raw subscription whose ``callback(data: bytes, gid: bytes)`` gets the publisher GID.
 
     ``topic_name``, ``get_publisher_count()`` and ``destroy()`` as on a rclpy Subscription.
     """

@@ -1,4 +1,5 @@
-"""The base of every node of the graph: parameters, start-up, time, diagnostics, inputs.
+"""
+The base of every node of the graph: parameters, start-up, time, diagnostics, inputs.
 
 * Parameters: :class:`GraphNode` declares the package's ``SPECS`` with
   :func:`auv_common.ros.params.declare_specs` (validated, with descriptors) and calls the
@@ -36,6 +37,17 @@ from __future__ import annotations
 import time
 from typing import Callable, Sequence
 
+from auv_common.core import topics as T
+from auv_common.core.codecs import dt_to_ns, raw_step
+from auv_common.core.lockstep import (alive_at, FUTURE_STEPS, parse_alive,  # noqa: F401
+                                      REJECTED, RejectInput, screen_message, StepInbox)
+
+from auv_common.core.params_spec import ParamSpec
+from auv_common.core.trust import FOREIGN, PENDING, PublisherCheck, TRUSTED
+from auv_common.ros.gid import endpoint_gid, GidSubscription
+from auv_common.ros.params import declare_specs, fatal_line, ParamError, source_of
+from auv_common.ros.qos import (DIAG_QOS, LATCHED_QOS, LOCKSTEP_PUB_QOS,  # noqa: F401
+                                LOCKSTEP_QOS, READY_READER_QOS)
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
@@ -46,17 +58,6 @@ from rclpy.serialization import deserialize_message
 from rclpy.task import Future
 from rosgraph_msgs.msg import Clock as ClockMsg
 from std_msgs.msg import String
-
-from auv_common.core import topics as T
-from auv_common.core.codecs import dt_to_ns, raw_step
-from auv_common.core.lockstep import (FUTURE_STEPS, REJECTED, RejectInput,  # noqa: F401
-                                      StepInbox, alive_at, parse_alive, screen_message)
-from auv_common.core.params_spec import ParamSpec
-from auv_common.core.trust import FOREIGN, PENDING, PublisherCheck, TRUSTED
-from auv_common.ros.gid import endpoint_gid, GidSubscription
-from auv_common.ros.params import declare_specs, fatal_line, ParamError, source_of
-from auv_common.ros.qos import (DIAG_QOS, LATCHED_QOS, LOCKSTEP_PUB_QOS,  # noqa: F401
-                                LOCKSTEP_QOS, READY_READER_QOS)
 
 READY_TOPIC = T.topic('ready')
 STATUS_TOPIC = T.topic('status')
@@ -80,7 +81,8 @@ def _fqn(namespace: str, name: str) -> str:
 
 
 class GraphNode(Node):
-    """Base of every node of the graph (see the module docstring).
+    """
+    Base of every node of the graph (see the module docstring).
 
     Subclasses call ``super().__init__(name, specs, build, namespace=...)`` and get
     ``self.flat`` (validated parameters), ``self.config`` (= ``build(flat, source)``),
@@ -147,7 +149,7 @@ class GraphNode(Node):
         self.halted = False             # a foreign publisher stopped the node (lockstep)
 
     def _check_index_namespace(self, source: str) -> None:
-        """A per-vehicle node in ``/auvN`` must have ``index`` N."""
+        """Check that a per-vehicle node in ``/auvN`` has ``index`` N."""
         ns = self.get_namespace()
         if 'index' not in self.flat or not (ns.startswith('/auv') and ns[4:].isdigit()):
             return
@@ -166,7 +168,8 @@ class GraphNode(Node):
     # ---- start-up ----------------------------------------------------------------------
     def expect(self, endpoint, count: int = 0, label: str | None = None,
                consumers: Sequence[str] = ()) -> None:
-        """Require ``count`` matched peers on a publisher/subscription before ready.
+        """
+        Require ``count`` matched peers on a publisher/subscription before ready.
 
         ``consumers`` (publishers): the fully qualified names of the graph nodes that read
         the topic.  A bare count of matched subscribers can be met by a reader outside the
@@ -234,7 +237,7 @@ class GraphNode(Node):
         self.on_ready()
 
     def on_ready(self) -> None:
-        """Hook: every expected endpoint is matched and the name is on /sim/ready."""
+        """Run when every expected endpoint is matched and the name is on /sim/ready (hook)."""
 
     # ---- realtime ----------------------------------------------------------------------
     def _on_tick_msg(self, msg: bytes) -> None:
@@ -244,11 +247,11 @@ class GraphNode(Node):
         self.on_tick(k)
 
     def on_tick(self, k: int) -> None:
-        """Hook (realtime mode): /clock says t_k."""
+        """Run when /clock says t_k (hook, realtime mode)."""
 
     # ---- watchdog and diagnostics ------------------------------------------------------
     def missing_inputs(self) -> list[str]:
-        """Hook: the inputs (topic @ stamp) the current lockstep step still waits for."""
+        """Return the inputs (topic @ stamp) the current lockstep step still waits for (hook)."""
         return []
 
     def _watch(self) -> None:
@@ -278,7 +281,7 @@ class GraphNode(Node):
             self.publish_diagnostics(k)
 
     def diag_values(self) -> list[tuple[str, str]]:
-        """Hook: extra (key, value) pairs for /diagnostics."""
+        """Return extra (key, value) pairs for /diagnostics (hook)."""
         return []
 
     # ---- bad input -----------------------------------------------------------------------
@@ -294,8 +297,10 @@ class GraphNode(Node):
     def screen(self, topic: str, buf: bytes, decode: Callable, k_min: int,
                frame: str | None = None, numbers: Callable | None = None,
                k_max: int | None = None):
-        """Check a serialized input (:func:`~auv_common.core.lockstep.screen_message`);
-        returns ``(k, value)`` and counts what is dropped or rejected.
+        """
+        Check a serialized input (:func:`~auv_common.core.lockstep.screen_message`).
+
+        Returns ``(k, value)`` and counts what is dropped or rejected.
 
         ``k`` None: dropped (malformed stamp, stamped before ``k_min`` = 'past', or more
         than FUTURE_STEPS (lockstep) / 2 steps (realtime) after it = 'future').
@@ -326,16 +331,17 @@ class GraphNode(Node):
         self.on_alive()
 
     def on_alive(self) -> None:
-        """Hook: the live set changed."""
+        """Run when the live set changed (hook)."""
 
     def alive_at(self, j: int, k: int) -> bool:
-        """Is vehicle j part of the run at step k (its step-k outputs count)?"""
+        """Tell whether vehicle j is part of the run at step k (its step-k outputs count)."""
         return alive_at(self.alive_hist, j, k)
 
     # ---- who publishes the inputs ------------------------------------------------------------
     def subscribe_input(self, msg_type, topic: str, callback: Callable[[bytes], None],
                         qos=LOCKSTEP_QOS) -> GidSubscription:
-        """Subscribe ``callback`` to the messages of ``topic``'s producer only (raw CDR).
+        """
+        Subscribe ``callback`` to the messages of ``topic``'s producer only (raw CDR).
 
         A message reaches ``callback`` only when its publisher is the topic's producer (or a
         ``trusted_publishers`` name).  See the module docstring; ``topic`` may be relative
@@ -440,7 +446,7 @@ class GraphNode(Node):
         self.create_timer(HALT_LINGER_S, lambda: self.finish(code), clock=self._steady)
 
     def on_halt(self, text: str) -> None:
-        """Hook: the node stops (:meth:`halt`)."""
+        """Run when the node stops (hook, :meth:`halt`)."""
 
     def destroy_node(self) -> None:
         """Destroy the checked subscriptions, then the node (also after a failed start)."""
@@ -451,13 +457,14 @@ class GraphNode(Node):
 
     # ---- late subscribers (a restarted node) -----------------------------------------------
     def republish_to_late(self, pub: Publisher) -> list:
-        """Re-send ``pub``'s last message to a subscriber that matched late (restarted node).
+        """
+        Re-send ``pub``'s last message to a subscriber that matched late (restarted node).
 
         Returns the slot ``[pub, last bytes, subscription count when it was published,
         wall time]``; the caller publishes through :meth:`publish_kept`.  The last
         message is sent again only when the node has published nothing for
-        ``LATE_REPUBLISH_S`` (it waits: a consumer died or matched late) and a subscriber has appeared
-        since, so a healthy run never sees a duplicate.
+        ``LATE_REPUBLISH_S`` (it waits: a consumer died or matched late) and a subscriber
+        has appeared since, so a healthy run never sees a duplicate.
         """
         slot = [pub, None, 0, 0.0]
         self._republish.append(slot)
@@ -468,7 +475,8 @@ class GraphNode(Node):
 
     @staticmethod
     def publish_kept(slot: list, msg: bytes) -> None:
-        """Publish ``msg`` on the slot's publisher and keep it for a late subscriber.
+        """
+        Publish ``msg`` on the slot's publisher and keep it for a late subscriber.
 
         The subscription count is read before the write: a reader that matches after it
         (it may have missed the message) raises the count and gets the message again.
@@ -490,7 +498,6 @@ class GraphNode(Node):
                 slot[2] = n
                 self.get_logger().info(f'{slot[0].topic_name}: a new subscriber while '
                                        f'waiting: last message sent again')
-
 
     def publish_diagnostics(self, k: int) -> None:
         st = self._diag_status
@@ -518,7 +525,7 @@ class GraphNode(Node):
 
     @property
     def n_held(self) -> int:
-        """Inputs replaced by the last good value: lockstep (inbox) + realtime (node)."""
+        """Count inputs replaced by the last good value: lockstep (inbox) + realtime (node)."""
         return self.inbox.held + self.n_held_realtime
 
     def finish(self, code: int = 0) -> None:

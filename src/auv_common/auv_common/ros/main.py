@@ -1,4 +1,5 @@
-"""Running graph nodes: the executor, ``main`` of one node, all nodes in one process.
+"""
+Running graph nodes: the executor, ``main`` of one node, all nodes in one process.
 
 * Executor: the experimental C++ ``EventsExecutor`` of rclpy (about twice the message rate
   of the Python ``SingleThreadedExecutor`` here), single-threaded, spun with
@@ -22,11 +23,10 @@ import signal
 import sys
 from typing import Callable, Iterable, Sequence
 
+from auv_common.ros.params import fatal_line, ParamError
 import rclpy
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.signals import SignalHandlerOptions
-
-from auv_common.ros.params import ParamError, fatal_line
 
 __all__ = ['make_executor', 'spin_nodes', 'main_for', 'container_main', 'components',
            'read_nodes_file', 'init_without_signal_handlers']
@@ -65,8 +65,12 @@ def _stop_timers(nodes) -> None:
 
 
 def spin_nodes(nodes: Sequence, until: Iterable | None = None) -> int:
-    """Spin ``nodes`` on one executor until a node in ``until`` (default all) finishes or a
-    signal arrives; returns the exit code of the node that finished (0 otherwise)."""
+    """
+    Spin ``nodes`` on one executor until a node in ``until`` (default all) finishes.
+
+    A signal also ends the spin; returns the exit code of the node that finished (0
+    otherwise).
+    """
     ex = make_executor()
     for n in nodes:
         ex.add_node(n)
@@ -130,7 +134,7 @@ def main_for(factory: Callable[[], object], args=None) -> int:
 # all nodes in one process (like a component container)
 
 def components() -> dict[str, object]:
-    """exe name -> entry point of the node class (group ``auv_common.components``)."""
+    """Map exe name -> entry point of the node class (group ``auv_common.components``)."""
     from importlib.metadata import entry_points
     return {ep.name: ep for ep in entry_points(group=COMPONENT_GROUP)}
 
@@ -148,7 +152,8 @@ def read_nodes_file(path: str) -> list[tuple[str, str, str, str]]:
 
 
 def container_main(argv: Sequence[str] | None = None) -> int:
-    """All graph nodes of a ``nodes.txt`` in this process, on one executor.
+    """
+    All graph nodes of a ``nodes.txt`` in this process, on one executor.
 
     Usage: ``graph_container NODES_TXT --ros-args --params-file P``.  Nodes whose exe is
     not a registered component (e.g. the recorder) are skipped (the launcher runs them

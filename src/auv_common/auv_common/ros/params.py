@@ -1,4 +1,5 @@
-"""Declaring a node's parameters from its :class:`~auv_common.core.params_spec.ParamSpec` s.
+"""
+Declaring a node's parameters from its :class:`~auv_common.core.params_spec.ParamSpec` s.
 
 One style for every node of the project (graph nodes, recorder, player): the node is
 created with ``automatically_declare_parameters_from_overrides=True``, so what the
@@ -13,12 +14,11 @@ from __future__ import annotations
 import sys
 from typing import Sequence
 
+from auv_common.core.params_spec import check_value, ParamSpec, validate_flat
 from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
                                 ParameterType)
 from rclpy.node import Node
 from rclpy.parameter import Parameter
-
-from auv_common.core.params_spec import ParamSpec, check_value, validate_flat
 
 __all__ = ['BUILTIN_PARAMS', 'ParamError', 'descriptor_for', 'declare_specs',
            'params_file_from_argv', 'source_of', 'fatal_line']
@@ -48,7 +48,7 @@ class ParamError(Exception):
 
 
 def params_file_from_argv(argv: Sequence[str] | None = None) -> str | None:
-    """The ``--params-file`` arguments of the command line, comma separated (for errors)."""
+    """Return the ``--params-file`` arguments of the command line, comma separated (for errors)."""
     argv = list(sys.argv if argv is None else argv)
     found = [argv[i + 1] for i, a in enumerate(argv[:-1]) if a == '--params-file']
     return ', '.join(found) if found else None
@@ -61,12 +61,12 @@ def source_of(fqn: str) -> str:
 
 
 def fatal_line(fqn: str, message: str) -> None:
-    """The one-line start-up error on stderr: ``FATAL <fqn>: <message>``."""
+    """Print the one-line start-up error on stderr: ``FATAL <fqn>: <message>``."""
     print(f'FATAL {fqn}: {" ".join(message.split())}', file=sys.stderr, flush=True)
 
 
 def descriptor_for(spec: ParamSpec) -> ParameterDescriptor:
-    """ParameterDescriptor of a spec: description with unit, range, read-only."""
+    """Build the ParameterDescriptor of a spec: description with unit, range, read-only."""
     d = ParameterDescriptor(name=spec.name, type=_TYPE_IDS[spec.type],
                             description=spec.full_description(), read_only=True)
     if spec.choices is not None:
@@ -88,7 +88,8 @@ def descriptor_for(spec: ParamSpec) -> ParameterDescriptor:
 
 
 def given_parameters(node: Node) -> dict:
-    """What the command line and params files set for ``node`` (name -> value).
+    """
+    Return what the command line and params files set for ``node`` (name -> value).
 
     Needs a node created with ``automatically_declare_parameters_from_overrides=True``.
     """
@@ -97,7 +98,8 @@ def given_parameters(node: Node) -> dict:
 
 
 def declare_specs(node: Node, specs: Sequence[ParamSpec], source: str) -> dict:
-    """Validate the node's given parameters, declare every spec, read the values back.
+    """
+    Validate the node's given parameters, declare every spec, read the values back.
 
     Returns the flat dict (arrays as tuples).  Raises ValueError (one line) for a wrong
     type, range, choice, a missing required or an unknown parameter.
