@@ -19,6 +19,8 @@
   <exec_depend>auv_common</exec_depend>
   <exec_depend>tf2_msgs</exec_depend>
 
+  <test_depend>ament_flake8</test_depend>
+  <test_depend>ament_pep257</test_depend>
   <test_depend>python3-pytest</test_depend>
 
   <test_depend>python3-scipy</test_depend>

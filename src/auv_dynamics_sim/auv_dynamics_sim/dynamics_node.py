@@ -1,4 +1,5 @@
-"""Dynamics node of one vehicle (namespace ``/auvN``): integrates the REMUS model.
+"""
+Dynamics node of one vehicle (namespace ``/auvN``): integrates the REMUS model.
 
 Lockstep (INTERFACES.md "Step semantics", step 5): ``odom_0`` is the initial state,
 published once ``/clock`` has reached ``t_0``; for ``k >= 1`` it needs ``/clock >= t_k``
@@ -25,13 +26,8 @@ Subscribes ``/clock`` (own reliable subscription; lockstep gate), ``cmd``; publi
 
 from __future__ import annotations
 
-from nav_msgs.msg import Odometry
-from rosgraph_msgs.msg import Clock
-from sensor_msgs.msg import JointState
-from tf2_msgs.msg import TFMessage
-
 from auv_common.core import topics as T
-from auv_common.core.codecs import OdomCodec, encode_tf, raw_cmd, raw_step
+from auv_common.core.codecs import encode_tf, OdomCodec, raw_cmd, raw_step
 from auv_common.core.lockstep import REJECTED
 from auv_common.ros.graph_node import GraphNode
 from auv_common.ros.main import main_for
@@ -39,6 +35,10 @@ from auv_common.ros.qos import LOCKSTEP_PUB_QOS, TF_QOS
 from auv_dynamics_sim import params as P
 from auv_dynamics_sim.current import CurrentField
 from auv_dynamics_sim.model import rk4_step
+from nav_msgs.msg import Odometry
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import JointState
+from tf2_msgs.msg import TFMessage
 
 
 class DynamicsNode(GraphNode):

@@ -1,4 +1,5 @@
-"""Parameters of the dynamics and sim-clock nodes: specs and builders (pure, no ROS).
+"""
+Parameters of the dynamics and sim-clock nodes: specs and builders (pure, no ROS).
 
 Flat parameter dicts (one node's ``ros__parameters``) -> core objects.  The node reads
 its ROS parameters into such a dict and calls :func:`build`; the monolithic runner and
@@ -34,18 +35,17 @@ the namespace ``/auvN``.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
+import math
 from typing import Any
 
+from auv_common.core.params_spec import (
+    INDEX_SPEC, MODES, ParamSpec, TIME_SPECS, TRUST_SPEC, validate_flat)
+from auv_dynamics_sim.current import MODELS as CURRENT_MODELS
 import numpy as np
 
-from auv_common.core.params_spec import (INDEX_SPEC, MODES, TIME_SPECS, TRUST_SPEC, ParamSpec,
-                                         validate_flat)
-from auv_dynamics_sim.current import MODELS as CURRENT_MODELS
-
 VEHICLE_SPECS = [
-    ParamSpec('params_file', '', "vehicle parameter YAML (RemusParams keys; FossenParams keys "
+    ParamSpec('params_file', '', 'vehicle parameter YAML (RemusParams keys; FossenParams keys '
               "for the fossen profile); '' = the shipped config/remus100.yaml "
               '(config/remus100_fossen.yaml)'),
     ParamSpec('profile', 'seed', "dynamics profile: 'seed' (auvProc.m arithmetic), "
@@ -120,8 +120,11 @@ _CURRENT_NAMES = frozenset(s.name for s in CURRENT_SPECS)
 
 
 def vehicle_params(flat: dict):
-    """RemusParams (FossenParams for the fossen profile) from the ``params_file``,
-    ``profile`` and ``fins`` keys of a flat dict."""
+    """
+    Load the RemusParams (FossenParams for the fossen profile) of a flat dict.
+
+    From its ``params_file``, ``profile`` and ``fins`` keys.
+    """
     from auv_dynamics_sim.model import load_params
     path = flat.get('params_file') or None
     try:
@@ -134,7 +137,8 @@ def vehicle_params(flat: dict):
 
 @dataclass(frozen=True, eq=False)
 class DynamicsConfig:
-    """What a dynamics node (and the runner, per vehicle) is built from.
+    """
+    What a dynamics node (and the runner, per vehicle) is built from.
 
     Attributes
     ----------
@@ -149,6 +153,7 @@ class DynamicsConfig:
         RK4 sub-steps per step.
     current : CurrentConfig or None
         The ocean current the node applies (:func:`build_current`; None: not built).
+
     """
 
     params: Any
@@ -179,7 +184,8 @@ class ClockConfig:
 
 
 def build(flat: dict, source: str = 'dynamics_sim') -> DynamicsConfig:
-    """Flat dict -> :class:`DynamicsConfig`.
+    """
+    Flat dict -> :class:`DynamicsConfig`.
 
     ``flat`` is validated against :data:`SPECS` first (defaults filled in).  The initial
     state is ``initial_state`` extended to ``params.n_states`` by
@@ -190,6 +196,7 @@ def build(flat: dict, source: str = 'dynamics_sim') -> DynamicsConfig:
     ------
     ValueError
         One line naming the parameter (see :func:`validate_flat`), or the vehicle file.
+
     """
     v = validate_flat(SPECS, flat, source)
     try:
@@ -204,7 +211,8 @@ def build(flat: dict, source: str = 'dynamics_sim') -> DynamicsConfig:
 
 
 def build_current(flat: dict, source: str = 'dynamics_sim'):
-    """Flat dict -> the :class:`~auv_dynamics_sim.current.CurrentConfig` the node applies.
+    """
+    Flat dict -> the :class:`~auv_dynamics_sim.current.CurrentConfig` the node applies.
 
     Zero correlation times mean none (``math.inf``), empty limits none.  ``dt`` is the
     node's step.  Only ``dt`` and the ``current_*`` keys are read, so the sim clock's
@@ -214,6 +222,7 @@ def build_current(flat: dict, source: str = 'dynamics_sim'):
     ------
     ValueError
         One line naming the parameter.
+
     """
     from auv_dynamics_sim.current import CurrentConfig, validate_current
     keys = _CURRENT_NAMES | {'dt'}

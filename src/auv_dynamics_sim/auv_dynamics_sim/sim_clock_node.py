@@ -1,4 +1,5 @@
-"""The sim clock (``/sim_clock``): the one source of ``/clock`` and the lockstep barrier.
+"""
+The sim clock (``/sim_clock``): the one source of ``/clock`` and the lockstep barrier.
 
 Start: waits until every expected node (``/auvN/dynamics_sim``, ``/auvN/lq_controller``,
 ``/auvN/formation_planner`` for N < n_vehicles, ``/target_sim``, plus ``extra_ready``)
@@ -51,21 +52,20 @@ from __future__ import annotations
 import json
 import time
 
+from auv_common.core import topics as T
+from auv_common.core.barrier import Action, Barrier
+from auv_common.core.codecs import encode_clock, raw_cmd, raw_step, TwistStampedCodec
+from auv_common.core.topics import expected_nodes  # noqa: F401 (the graph's node list)
+from auv_common.ros.graph_node import ALIVE_TOPIC, GraphNode, READY_TOPIC, STATUS_TOPIC
+from auv_common.ros.main import main_for
+from auv_common.ros.qos import LATCHED_QOS, LOCKSTEP_PUB_QOS, READY_READER_QOS
+from auv_dynamics_sim import params as P
+from auv_dynamics_sim.current import CurrentField
 from geometry_msgs.msg import TwistStamped
 from nav_msgs.msg import Odometry
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
-
-from auv_common.core import topics as T
-from auv_common.core.barrier import Action, Barrier
-from auv_common.core.codecs import encode_clock, raw_cmd, raw_step, TwistStampedCodec
-from auv_common.core.topics import expected_nodes  # noqa: F401 (the graph's node list)
-from auv_common.ros.graph_node import ALIVE_TOPIC, READY_TOPIC, STATUS_TOPIC, GraphNode
-from auv_common.ros.main import main_for
-from auv_common.ros.qos import LATCHED_QOS, LOCKSTEP_PUB_QOS, READY_READER_QOS
-from auv_dynamics_sim import params as P
-from auv_dynamics_sim.current import CurrentField
 
 
 def _ignore(_data: bytes) -> None:

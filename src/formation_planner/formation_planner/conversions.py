@@ -1,4 +1,5 @@
-"""Serialized messages <-> core objects for the formation planner (pure, no ROS).
+"""
+Serialized messages <-> core objects for the formation planner (pure, no ROS).
 
 Struct and the core only, so that the monolithic runner can push its values through
 exactly the encoding the graph uses (:class:`GraphWire`).  The bytes are the standard CDR
@@ -25,15 +26,14 @@ contact compare equal.
 
 from __future__ import annotations
 
-import numpy as np
-
 from auv_common.core import acoustic as A
-from auv_common.core.codecs import (OdomCodec, PoseArrayCodec, contacts_poses,  # noqa: F401
+from auv_common.core.codecs import (contacts_poses, OdomCodec, PoseArrayCodec,  # noqa: F401
                                     raw_contacts, wire_state)
 from auv_common.core.lockstep import RejectInput
 from formation_planner.estimator import TargetEstimate
 from formation_planner.modes import MODES, SEARCH, TRACK
 from formation_planner.planner import PeerMessage
+import numpy as np
 
 MODE_CODES = {SEARCH: A.MODE_SEARCH, TRACK: A.MODE_TRACK}
 _CODE_MODES = {c: m for m, c in MODE_CODES.items()}
@@ -86,7 +86,8 @@ class PacketCodec:
             tuple(float(v) for v in msg.state), _target_fields(msg.target, self.stamps)))
 
     def decode(self, index: int, stamp: float, buf: bytes) -> PeerMessage:
-        """Serialized ``/acomms/auvN/state`` of vehicle ``index`` -> :class:`PeerMessage`.
+        """
+        Decode a serialized ``/acomms/auvN/state`` of vehicle ``index`` to a PeerMessage.
 
         ``stamp`` is the broadcast time as the core computes it (``k * dt``).  Raises
         ValueError for a packet of another sender or an unknown mode code.
@@ -156,7 +157,8 @@ def packet_numbers(buf: bytes) -> list:
 
 # ---- the graph's transport as a pure function, for the monolithic runner --------------------
 class GraphWire:
-    """What a value looks like after one trip over a graph topic (same codecs as the nodes).
+    """
+    What a value looks like after one trip over a graph topic (same codecs as the nodes).
 
     The graph carries headings as quaternions (wrapped to (-pi, pi], sometimes 1 ulp off)
     and contacts as base_link points; with the closed loop's sensitivity (a 1e-16

@@ -1,4 +1,5 @@
-"""Parameters of the formation planner node: specs and builder (pure, no ROS).
+"""
+Parameters of the formation planner node: specs and builder (pure, no ROS).
 
 ``/auvN/formation_planner`` flat dict (:data:`SPECS`) -> :class:`PlannerConfig`
 (:func:`build`); the vehicle index is the ``index`` parameter (checked against the
@@ -19,7 +20,7 @@ from __future__ import annotations
 
 import math
 
-from auv_common.core.params_spec import INDEX_SPEC, TIME_SPECS, flat_pairs
+from auv_common.core.params_spec import flat_pairs, INDEX_SPEC, TIME_SPECS
 from auv_common.core.params_spec import ParamSpec, validate_flat
 
 SPECS = [
@@ -81,12 +82,14 @@ SPECS = [
 
 
 def build(flat: dict, source: str = 'formation_planner'):
-    """Flat dict -> :class:`~formation_planner.planner.PlannerConfig` (validated).
+    """
+    Flat dict -> :class:`~formation_planner.planner.PlannerConfig` (validated).
 
     Raises
     ------
     ValueError
         One line naming the parameter.
+
     """
     from formation_planner.estimator import EstimatorConfig
     from formation_planner.formation import Formation

@@ -1,4 +1,5 @@
-"""Formation planner node of one vehicle (namespace ``/auvN``, parameter ``index`` N).
+"""
+Formation planner node of one vehicle (namespace ``/auvN``, parameter ``index`` N).
 
 Lockstep step k (INTERFACES.md "Step semantics", step 3) needs: own ``odom`` and
 ``sonar/contacts`` stamped ``t_k``, and ``/acomms/auvN/delivery`` stamped ``t_k``: what
@@ -28,24 +29,23 @@ controller) gets the last reference again.
 
 from __future__ import annotations
 
-from auv_interfaces.msg import AcousticDelivery, AcousticPacket
-from geometry_msgs.msg import PoseArray
-from nav_msgs.msg import Odometry
-from std_msgs.msg import String
-from visualization_msgs.msg import MarkerArray
-
 from auv_common.core import topics as T
-from auv_common.core.codecs import (OdomCodec, odom_fields, raw_contacts, raw_odom_state,
-                                    raw_pose_array_xy)
+from auv_common.core.codecs import (
+    odom_fields, OdomCodec, raw_contacts, raw_odom_state, raw_pose_array_xy)
 from auv_common.core.lockstep import REJECTED
 from auv_common.ros.graph_node import GraphNode
 from auv_common.ros.main import main_for
 from auv_common.ros.qos import LATCHED_QOS, LOCKSTEP_PUB_QOS
+from auv_interfaces.msg import AcousticDelivery, AcousticPacket
 from formation_planner import params as P
-from formation_planner.conversions import PacketCodec, delivery_peers
+from formation_planner.conversions import delivery_peers, PacketCodec
 from formation_planner.estimator import covariance_defect
 from formation_planner.markers import formation_markers
 from formation_planner.planner import FormationPlanner
+from geometry_msgs.msg import PoseArray
+from nav_msgs.msg import Odometry
+from std_msgs.msg import String
+from visualization_msgs.msg import MarkerArray
 
 
 class PlannerNode(GraphNode):
@@ -103,7 +103,7 @@ class PlannerNode(GraphNode):
             self._advance()
 
     def _decode_delivery(self, buf: bytes):
-        """A delivery -> its packets as ``[(sender, PeerMessage)]`` (raises RejectInput)."""
+        """Decode a delivery to its packets as ``[(sender, PeerMessage)]`` (raises RejectInput)."""
         return delivery_peers(self._packet, self.index, self.n_veh, buf, covariance_defect)
 
     # ---- inputs --------------------------------------------------------------------------
@@ -121,7 +121,7 @@ class PlannerNode(GraphNode):
         self._take('contacts', k, v, msg)
 
     def _take(self, name: str, k, screened, value) -> None:
-        """A screened own input: the latest (realtime) or the inbox (lockstep)."""
+        """Take a screened own input: the latest (realtime) or the inbox (lockstep)."""
         if k is None:
             return
         if self.realtime:
@@ -147,12 +147,15 @@ class PlannerNode(GraphNode):
             self._advance()
 
     def _required(self, k: int) -> list[tuple[str, int]]:
-        """The inputs of step k: own odometry, contacts and delivery of step k."""
+        """Return the inputs of step k: own odometry, contacts and delivery of step k."""
         return [('odom', k), ('contacts', k), ('delivery', k)]
 
     def _hear(self, k: int, heard) -> None:
-        """Keep the newest packet of every sender (one whose sender was down when it was
-        stamped is ignored)."""
+        """
+        Keep the newest packet of every sender.
+
+        A packet whose sender was down when it was stamped is ignored.
+        """
         peers = self.peers
         for j, m in heard:
             if m.stamp >= k * self.dt + 1e-9 or not self.alive_at(j, round(m.stamp / self.dt)):
@@ -163,7 +166,7 @@ class PlannerNode(GraphNode):
             self.n_heard += 1
 
     def _heard(self) -> dict:
-        """What the core gets: the newest packet of every vehicle heard, in index order."""
+        """Return what the core gets: the newest packet of each vehicle heard, in index order."""
         p = self.peers
         return {j: p[j] for j in sorted(p)}
 
