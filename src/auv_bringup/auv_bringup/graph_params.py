@@ -1,36 +1,36 @@
-"""From a :class:`~auv_bringup.scenario.Scenario` to node parameters and core configs.
+"""
+From a :class:`~auv_bringup.scenario.Scenario` to node parameters and core configs.
 
 :func:`node_flat_params` is the one place where scenario keys become the flat
 parameter dicts of the nodes (``/auvN/dynamics_sim``, ``/auvN/lq_controller``,
 ``/auvN/formation_planner``, ``/target_sim``, ``/acoustic_channel``, ``/sim_clock``).
 The node graph gets them through a ROS 2 parameter file (:func:`write_params`); the
-monolithic runner passes the very same dicts through the same ``params.build`` functions the nodes call
-(:func:`build_configs`), so the graph and the runner are configured identically by
-construction. Pure module (no ROS imports).
+monolithic runner passes the very same dicts through the same ``params.build`` functions
+the nodes call (:func:`build_configs`), so the graph and the runner are configured
+identically by construction. Pure module (no ROS imports).
 """
 
 from __future__ import annotations
 
 import argparse
+from dataclasses import dataclass
 import json
 import math
-import sys
-from dataclasses import dataclass
 from pathlib import Path
-
-import numpy as np
-import yaml
+import sys
 
 from auv_acomms import params as acomms_params
-from auv_bringup.scenario import Scenario, ScenarioError, cli_overrides, load_scenario
-from auv_dynamics_sim import params as dyn_params
+from auv_bringup.scenario import cli_overrides, load_scenario, Scenario, ScenarioError
 from auv_common.core import topics as T
-from auv_common.core.params_spec import ParamSpec, coerce_numbers
+from auv_common.core.params_spec import coerce_numbers, ParamSpec
 from auv_common.core.util import find_config
+from auv_dynamics_sim import params as dyn_params
 from auv_lq_controller import params as ctrl_params
 from formation_planner import params as plan_params
 from formation_planner.formation import Formation, line_abreast, search_triangle
+import numpy as np
 from target_sim import params as tgt_params
+import yaml
 
 RECORDER = ('auv_bag', 'record')            # (package, executable) of the recorder
 NODES_PER_VEHICLE = (('auv_dynamics_sim', 'dynamics_sim'),
@@ -77,7 +77,7 @@ def formations(sc: Scenario) -> tuple[Formation, Formation]:
 
 
 def vehicle_params_path(sc: Scenario) -> Path:
-    """The vehicle parameter file of a scenario (relative names are looked up in config/)."""
+    """Return the vehicle parameter file of a scenario (relative names: also in config/)."""
     name = sc.data['vehicle']['params_file']
     p = Path(name)
     if p.is_absolute() or p.is_file():
@@ -87,8 +87,12 @@ def vehicle_params_path(sc: Scenario) -> Path:
 
 
 def rated_speed(sc: Scenario) -> float:
-    """m/s: the rated speed limit of the planners, ``vehicle.u_max`` of the scenario or
-    (null) the vehicle file's ``U_max`` (Table 2.1: 2.88 m/s)."""
+    """
+    Return the rated speed limit of the planners (m/s).
+
+    ``vehicle.u_max`` of the scenario or (null) the vehicle file's ``U_max`` (Table 2.1:
+    2.88 m/s).
+    """
     given = sc.data['vehicle'].get('u_max')
     if given is not None:
         return float(given)
@@ -99,8 +103,12 @@ def rated_speed(sc: Scenario) -> float:
 
 
 def initial_states(sc: Scenario) -> np.ndarray:
-    """(N, 6): every vehicle in its search slot relative to the lead's start position, on
-    the search heading, at ``formation.initial_speed``."""
+    """
+    Return the (N, 6) initial states: every vehicle in its search slot.
+
+    The slots are relative to the lead's start position, on the search heading, at
+    ``formation.initial_speed``.
+    """
     f = sc.data['formation']
     search, _ = formations(sc)
     heading = math.radians(float(f['search_heading_deg']))
@@ -118,8 +126,12 @@ def _flat_slots(form: Formation) -> list:
 
 
 def current_flat(sc: Scenario) -> dict:
-    """The scenario's ``current`` section as the ``current_*`` parameters of the dynamics
-    nodes (SI, rad; an infinite correlation time as 0, no limits left out)."""
+    """
+    Return the scenario's ``current`` section as parameters of the dynamics nodes.
+
+    The ``current_*`` parameters (SI, rad; an infinite correlation time as 0, no limits
+    left out).
+    """
     c = sc.data['current']
     sl, dl = c['speed_limits'], c['direction_limits_deg']
     out = {
@@ -248,8 +260,12 @@ def build_configs(sc: Scenario) -> RunConfig:
 
 @dataclass(frozen=True)
 class NodeEntry:
-    """One node of the graph as the launchers start it: ``ros2 run <package> <executable>
-    --ros-args -r __ns:=<namespace> -r __node:=<name> --params-file params.yaml``."""
+    """
+    One node of the graph as the launchers start it.
+
+    ``ros2 run <package> <executable> --ros-args -r __ns:=<namespace> -r __node:=<name>
+    --params-file params.yaml``.
+    """
 
     package: str
     executable: str
@@ -261,9 +277,12 @@ class NodeEntry:
 
 
 def graph_nodes(n_vehicles: int, record: bool = True) -> list[NodeEntry]:
-    """The node list of the graph, in start order (the clock last: it waits for the
-    others).  ``nodes.txt``, the shell launcher and ``launch/formation.launch.py`` all
-    start exactly this list."""
+    """
+    Return the node list of the graph, in start order.
+
+    The clock is last: it waits for the others.  ``nodes.txt``, the shell launcher and
+    ``launch/formation.launch.py`` all start exactly this list.
+    """
     out = [NodeEntry(pkg, exe, f'/auv{i}', exe)
            for i in range(n_vehicles) for pkg, exe in NODES_PER_VEHICLE]
     out.append(NodeEntry('target_sim', 'target_sim', '/', 'target_sim'))
@@ -275,7 +294,8 @@ def graph_nodes(n_vehicles: int, record: bool = True) -> list[NodeEntry]:
 
 
 def run_description(sc: Scenario, cfg: RunConfig, mode: str) -> dict:
-    """The run description ``run.json``: what the analysis needs besides the messages.
+    """
+    Return the run description ``run.json``: what the analysis needs besides the messages.
 
     Read back by ``auv_analysis.run_info`` from the bag, which holds it as an attachment (the
     recorder attaches its ``config_files``), so the analysis needs no scenario loader.
@@ -325,7 +345,8 @@ def _recorder_params(sc: Scenario, out: Path, mode: str) -> dict:
 
 def write_params(sc: Scenario, out: Path, mode: str = 'lockstep', rtf: float = 1.0,
                  record: bool = True) -> Path:
-    """Write ``out/params.yaml`` (ROS 2 params file), ``out/nodes.txt`` and ``out/run.json``.
+    """
+    Write ``out/params.yaml`` (ROS 2 params file), ``out/nodes.txt`` and ``out/run.json``.
 
     ``nodes.txt`` has one node per line: ``<pkg> <exe> <namespace> <name>``; the launcher
     starts them in that order. ``run.json`` is the run description (:func:`run_description`),

@@ -1,4 +1,5 @@
-"""Monolithic runner: one process, no ROS, the same core functions as the node graph.
+"""
+Monolithic runner: one process, no ROS, the same core functions as the node graph.
 
 It is the reference the node graph must reproduce (docs/INTERFACES.md, "Step
 semantics") and the speed ceiling the graph is compared against.  For every step k:
@@ -47,17 +48,16 @@ writes ``DIR/histories.npz`` (time histories), ``DIR/histories.csv`` and
 from __future__ import annotations
 
 import argparse
+from dataclasses import dataclass
 import json
+from pathlib import Path
 import sys
 import time
-from dataclasses import dataclass
-from pathlib import Path
 
-import numpy as np
-
-from auv_analysis.metrics import Histories, compute_metrics, summary_lines
+from auv_analysis.metrics import compute_metrics, Histories, summary_lines
 from auv_analysis.metrics import json_default as _json_default
-from auv_bringup.scenario import ScenarioError, Scenario, cli_overrides, load_scenario
+from auv_bringup.scenario import cli_overrides, load_scenario, Scenario, ScenarioError
+import numpy as np
 
 
 @dataclass
@@ -84,8 +84,12 @@ class RunResult:
 
 
 class _Run:
-    """The state of one monolithic run: the core objects of every vehicle, the target, the
-    acoustic channels, and the histories being filled (one row per step)."""
+    """
+    The state of one monolithic run.
+
+    The core objects of every vehicle, the target, the acoustic channels, and the
+    histories being filled (one row per step).
+    """
 
     def __init__(self, sc: Scenario, wire: bool):
         from auv_bringup.graph_params import build_configs
@@ -160,8 +164,12 @@ class _Run:
             self.heard = {j: pc.packet(ns, m) for j, m in sent.items()}
 
     def _vehicle_up(self, k: int, t: float, i: int) -> bool:
-        """Is vehicle i up at step k?  A down one keeps its last row; a vehicle back from a
-        failure restarts its planner and receiver."""
+        """
+        Tell whether vehicle i is up at step k.
+
+        A down one keeps its last row; a vehicle back from a failure restarts its planner
+        and receiver.
+        """
         up = _failure_of(self.cfg.failures, i, t) is None
         self.ALIVE[k, i] = up
         if not up:
@@ -205,8 +213,12 @@ class _Run:
         return out.broadcast
 
     def _six(self, i: int) -> np.ndarray:
-        """``[u, v, r, X, Y, psi]`` of vehicle i (a plant with actuator states: its first
-        six entries, as the graph's odometry carries them)."""
+        """
+        Return ``[u, v, r, X, Y, psi]`` of vehicle i.
+
+        A plant with actuator states: its first six entries, as the graph's odometry
+        carries them.
+        """
         return self.x[i][:6] if self.wide else self.x[i]
 
     def _record(self, k: int, i: int, xi, tau, out) -> None:
@@ -255,11 +267,13 @@ _ZERO_TAU = np.zeros(2)
 
 
 def run(sc: Scenario, progress: bool = False, wire: bool = True) -> RunResult:
-    """Run a scenario with the core modules only. Deterministic for a given scenario.
+    """
+    Run a scenario with the core modules only. Deterministic for a given scenario.
 
     Parameters
     ----------
     sc : Scenario
+        The scenario to run.
     progress : bool
         Print a progress line (sim time, real-time factor) every 2 s to stderr.
     wire : bool
@@ -269,6 +283,7 @@ def run(sc: Scenario, progress: bool = False, wire: bool = True) -> RunResult:
         amplifies a last-bit difference at the first contact to ~0.4 m over scenario 1,
         so this is what makes the graph match the runner to 1e-6 m. False: feed the core
         the unrounded floats.
+
     """
     r = _Run(sc, wire)
     wall0 = time.perf_counter()
@@ -285,7 +300,7 @@ def run(sc: Scenario, progress: bool = False, wire: bool = True) -> RunResult:
 
 
 def _failure_of(failures, i: int, t: float):
-    """The failure of vehicle ``i`` in force at time ``t`` (s), or None."""
+    """Return the failure of vehicle ``i`` in force at time ``t`` (s), or None."""
     for f in failures:
         if f['vehicle'] == i and f['t'] <= t + 1e-9 and (
                 f['rejoin'] is None or t + 1e-9 < f['rejoin']):
@@ -336,7 +351,7 @@ def main(argv=None) -> int:
     ap.add_argument('--out', default=None,
                     help='output folder (default: runs/<scenario>-runner-<time>)')
     ap.add_argument('--plant', default=None, metavar='seed|coupled|fossen',
-                    help="vehicle dynamics (vehicle.profile); a plant other than the "
+                    help='vehicle dynamics (vehicle.profile); a plant other than the '
                          "scenario's brings its own controller and guidance defaults")
     ap.add_argument('--current', default=None, metavar='SPEED,DIRECTION_DEG',
                     help='constant ocean current: speed m/s, direction deg the water moves '

@@ -1,4 +1,5 @@
-"""Scenario files: load, validate and scale to N vehicles (pure, no ROS).
+"""
+Scenario files: load, validate and scale to N vehicles (pure, no ROS).
 
 A scenario is a YAML file; the shipped ones are installed to ``share/auv_bringup/config``
 (``scenario1.yaml`` ... ``scenario3.yaml``, ``lossy_links.yaml``; source in
@@ -30,13 +31,14 @@ loaded the layers are merged, later ones winning:
 So ``--plant fossen`` alone runs the fossen plant with its own controller and guidance,
 and a scenario can still say otherwise for it.  The seed and coupled plants have no
 defaults: their runs are exactly as before.
+
 """
 
 from __future__ import annotations
 
 import copy
-import math
 from dataclasses import dataclass, field
+import math
 from pathlib import Path
 from typing import Any
 
@@ -407,7 +409,8 @@ def _check_section(src: str, sec: str, given: Any, out: dict) -> None:
 
 
 def validate_data(raw: Any, src: str) -> dict:
-    """Check a parsed scenario mapping against :data:`SCHEMA`; return it with defaults.
+    """
+    Check a parsed scenario mapping against :data:`SCHEMA`; return it with defaults.
 
     A ``plants`` section still in ``raw`` (a stored scenario file) is resolved first, for
     the file's own plant (:func:`resolve_plant`).
@@ -448,9 +451,12 @@ def validate_data(raw: Any, src: str) -> dict:
 
 
 def loss_free_age(data: dict) -> float:
-    """Largest age (s) of the newest message on a loss-free link of the scenario's channel:
+    """
+    Return the largest age (s) of the newest message on a loss-free link of the channel.
+
     ``modem_latency + max(min_interval, dt) + dt`` (+ ``max_range / sound_speed`` when the
-    range is limited); ``dt`` for perfect links."""
+    range is limited); ``dt`` for perfect links.
+    """
     a = data['acomms']
     dt = float(data['time']['dt'])
     if not a['enabled']:
@@ -483,7 +489,7 @@ def _check_peers_acomms(src: str, data: dict) -> None:
 
 
 def _check_current(src: str, c: dict) -> None:
-    """The random walk's limits must contain its mean (MSS oceanCurrents: the same rule)."""
+    """Check that the random walk's limits contain its mean (MSS oceanCurrents: same rule)."""
     if c['model'] != 'random_walk':
         return
     lim = c['speed_limits']
@@ -540,7 +546,8 @@ def _check_failures(src: str, given: list, n: int) -> list:
 
 def load_scenario(name_or_path, n_vehicles: int | None = None,
                   duration: float | None = None, overrides: dict | None = None) -> Scenario:
-    """Load and validate a scenario.
+    """
+    Load and validate a scenario.
 
     Parameters
     ----------
@@ -560,6 +567,7 @@ def load_scenario(name_or_path, n_vehicles: int | None = None,
     ------
     ScenarioError
         One line naming the file, the key, the expected and the found value.
+
     """
     path = resolve_scenario_path(name_or_path)
     src = str(path)
@@ -589,9 +597,12 @@ def _profile_of(d: Any) -> Any:
 
 
 def resolve_plant(raw: Any, overrides: dict, src: str) -> Any:
-    """The layers of a scenario for its plant, merged (module docstring, "The plant and
-    its defaults"): plant defaults and the file (the file wins for its own plant, the
-    defaults for another), the file's ``plants.<plant>`` section, then ``overrides``.
+    """
+    Merge the layers of a scenario for its plant.
+
+    Module docstring, "The plant and its defaults": plant defaults and the file (the file
+    wins for its own plant, the defaults for another), the file's ``plants.<plant>``
+    section, then ``overrides``.
 
     The ``plants`` section is checked here (keys and values, errors named
     ``plants.<plant>.<section>.<key>``) and removed.  ``raw`` is not modified.
@@ -662,7 +673,8 @@ def _check_partial(src: str, prefix: str, sec: str, given: Any) -> None:
 
 
 def parse_current(value: Any) -> tuple[float, float]:
-    """``--current SPEED,DIRECTION_DEG`` -> ``(speed m/s, direction deg)``.
+    """
+    Parse ``--current SPEED,DIRECTION_DEG`` to ``(speed m/s, direction deg)``.
 
     ``value`` is the option's text (``'0.3,90'``) or a pair of numbers.  The direction is
     the one the water moves toward, map frame, counter-clockwise from x.
@@ -671,6 +683,7 @@ def parse_current(value: Any) -> tuple[float, float]:
     ------
     ScenarioError
         One line: ``--current: expected SPEED,DIRECTION_DEG ..., found ...``.
+
     """
     expected = ('--current: expected SPEED,DIRECTION_DEG (speed >= 0 m/s, direction in deg '
                 'the water moves toward, counter-clockwise from map x, e.g. 0.3,90)')
@@ -690,8 +703,11 @@ def parse_current(value: Any) -> tuple[float, float]:
 
 
 def cli_overrides(plant: str | None = None, current: Any = None) -> dict:
-    """The ``--plant`` and ``--current`` options of the launcher and the runner as scenario
-    overrides for :func:`load_scenario` (``overrides=``).
+    """
+    Return the ``--plant`` and ``--current`` options as scenario overrides.
+
+    The options of the launcher and the runner, as the ``overrides=`` of
+    :func:`load_scenario`.
 
     Parameters
     ----------
@@ -711,6 +727,7 @@ def cli_overrides(plant: str | None = None, current: Any = None) -> dict:
     ------
     ScenarioError
         One line naming the option, what is expected and what was found.
+
     """
     out: dict = {}
     if plant is not None:

@@ -1,4 +1,5 @@
-"""The formation node graph for users with a full ROS 2 install (``ros2 launch``).
+"""
+The formation node graph for users with a full ROS 2 install (``ros2 launch``).
 
     ros2 launch auv_bringup formation.launch.py scenario:=scenario3 vehicles:=5
 
@@ -22,8 +23,8 @@ from pathlib import Path
 # (name, default, description): the launch arguments
 ARGUMENTS = (
     ('scenario', 'scenario1', 'scenario name (scenario1..3, lossy_links) or YAML path'),
-    ('vehicles', '', 'number of vehicles (default: the scenario\'s)'),
-    ('duration', '', 'sim duration in s (default: the scenario\'s)'),
+    ('vehicles', '', "number of vehicles (default: the scenario's)"),
+    ('duration', '', "sim duration in s (default: the scenario's)"),
     ('mode', 'lockstep', 'lockstep | realtime'),
     ('rtf', '1.0', 'real-time factor of the realtime mode'),
     ('record', 'true', 'record every topic to OUT/bag'),
@@ -32,7 +33,8 @@ ARGUMENTS = (
 
 
 def node_entries(values: dict) -> list[dict]:
-    """Write the run's params file and return the nodes to start (plain dicts).
+    """
+    Write the run's params file and return the nodes to start (plain dicts).
 
     ``values``: argument name -> string, as the launch context gives them.
     """

@@ -2,10 +2,9 @@
 
 import math
 
-import pytest
-
 from auv_bringup.graph_params import build_configs
-from auv_bringup.scenario import ScenarioError, load_scenario
+from auv_bringup.scenario import load_scenario, ScenarioError
+import pytest
 
 
 @pytest.mark.parametrize('name', ['scenario1', 'scenario2', 'scenario3'])

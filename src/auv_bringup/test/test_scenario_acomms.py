@@ -2,13 +2,12 @@
 
 import math
 
-import pytest
-
-from auv_bringup.graph_params import build_configs, node_flat_params
-from auv_bringup.scenario import ScenarioError, load_scenario, loss_free_age
 from auv_acomms import params as acomms_params
 from auv_acomms.channel import ChannelConfig
+from auv_bringup.graph_params import build_configs, node_flat_params
+from auv_bringup.scenario import load_scenario, loss_free_age, ScenarioError
 from formation_planner import params as plan_params
+import pytest
 
 
 def test_defaults_are_perfect_links_and_no_failures():

@@ -1,18 +1,21 @@
-"""Scenario plant and current: the plant defaults, the ``plants`` section, ``current``, the
-``--plant`` / ``--current`` helper and its one-line errors (pure, no ROS)."""
+"""
+Scenario plant and current.
+
+The plant defaults, the ``plants`` section, ``current``, the ``--plant`` / ``--current``
+helper and its one-line errors (pure, no ROS).
+"""
 
 import json
 import math
 
-import pytest
-import yaml
-
 from auv_bringup import runner
 from auv_bringup.graph_params import build_configs, node_flat_params
-from auv_bringup.scenario import (PLANT_DEFAULTS, ScenarioError, cli_overrides,
-                                  load_scenario, parse_current)
-from auv_dynamics_sim.current import CurrentConfig
+from auv_bringup.scenario import (
+    cli_overrides, load_scenario, parse_current, PLANT_DEFAULTS, ScenarioError)
 from auv_common.core.util import find_config
+from auv_dynamics_sim.current import CurrentConfig
+import pytest
+import yaml
 
 FOSSEN = PLANT_DEFAULTS['fossen']
 
@@ -102,12 +105,12 @@ def test_current_option_and_section():
 
 
 @pytest.mark.parametrize('kw, msg', [
-    (dict(plant='remus'), "--plant: expected one of seed, coupled, fossen, found 'remus'"),
-    (dict(current='0.3'), "--current: expected SPEED,DIRECTION_DEG"),
-    (dict(current='-0.3,90'), "found '-0.3,90'"),
-    (dict(current='fast,north'), "found 'fast,north'"),
-    (dict(current='nan,0'), "found 'nan,0'"),
-    (dict(current='0.3,90,1'), "found '0.3,90,1'"),
+    ({'plant': 'remus'}, "--plant: expected one of seed, coupled, fossen, found 'remus'"),
+    ({'current': '0.3'}, '--current: expected SPEED,DIRECTION_DEG'),
+    ({'current': '-0.3,90'}, "found '-0.3,90'"),
+    ({'current': 'fast,north'}, "found 'fast,north'"),
+    ({'current': 'nan,0'}, "found 'nan,0'"),
+    ({'current': '0.3,90,1'}, "found '0.3,90,1'"),
 ])
 def test_bad_plant_and_current_options_one_line(kw, msg):
     with pytest.raises(ScenarioError) as ei:
@@ -160,9 +163,9 @@ def test_bad_plants_section_one_line(tmp_path, plants, msg):
 
 
 @pytest.mark.parametrize('args, msg', [
-    (['--plant', 'remus'], "run_scenario: --plant: expected one of seed, coupled, fossen, "
+    (['--plant', 'remus'], 'run_scenario: --plant: expected one of seed, coupled, fossen, '
                            "found 'remus'"),
-    (['--current', '0.3;90'], "run_scenario: --current: expected SPEED,DIRECTION_DEG"),
+    (['--current', '0.3;90'], 'run_scenario: --current: expected SPEED,DIRECTION_DEG'),
 ])
 def test_runner_cli_rejects_bad_options_with_one_line(capsys, tmp_path, args, msg):
     rc = runner.main(['scenario1', '--duration', '1', '--out', str(tmp_path / 'o'), *args])
@@ -197,5 +200,5 @@ def test_make_params_takes_the_same_options(capsys, tmp_path):
         'ros__parameters']['config_files']
     assert main(['scenario1', '--out', str(tmp_path / 'q'), '--plant', 'remus']) == 2
     err = capsys.readouterr().err.strip().splitlines()
-    assert err == ["make_params: --plant: expected one of seed, coupled, fossen, found "
+    assert err == ['make_params: --plant: expected one of seed, coupled, fossen, found '
                    "'remus'"]
