@@ -1,4 +1,5 @@
-"""``auv``: one command for the workspace's tools, so that no generic name goes on PATH.
+"""
+``auv``: one command for the workspace's tools, so that no generic name goes on PATH.
 
 Usage::
 
@@ -39,7 +40,7 @@ COMMANDS = {
 
 
 def usage(prefix: tuple = ()) -> str:
-    """The command list (the ones under ``prefix``, e.g. ``('bag',)``)."""
+    """Return the command list (the ones under ``prefix``, e.g. ``('bag',)``)."""
     rows = [(' '.join(words), text) for words, (_, text) in COMMANDS.items()
             if words[:len(prefix)] == prefix]
     width = max(len(name) for name, _ in rows)
