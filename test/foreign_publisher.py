@@ -1,4 +1,5 @@
-"""A stray ROS node on the graph's domain (test helper; run as a script, reaped by the test).
+"""
+A stray ROS node on the graph's domain (test helper; run as a script, reaped by the test).
 
 ``foreign_publisher.py cmd NAME`` publishes ``/auv0/cmd`` (a full-thrust, hard-over
 command) stamped with the latest ``/clock`` it has seen, every 2 ms: what a second

@@ -1,4 +1,5 @@
-"""Start the real node graph for a test, shaped like launch_testing (without launch).
+"""
+Start the real node graph for a test, shaped like launch_testing (without launch).
 
 ::
 
@@ -22,17 +23,16 @@
 
 from __future__ import annotations
 
+from dataclasses import dataclass, field
 import os
+from pathlib import Path
 import sys
 import threading
 import time
-from dataclasses import dataclass, field
-from pathlib import Path
-
-import yaml
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from proc_utils import ros_env, start_process, stop_process, unique_domain_id  # noqa: E402
+import yaml  # noqa: E402
 
 PROBE_NAME = 'graph_test_probe'
 WS = Path(os.environ.get('AUV_WS', Path(__file__).resolve().parents[1]))
@@ -99,7 +99,7 @@ class Probe:
         LOCKSTEP_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE,
                                   history=HistoryPolicy.KEEP_ALL)
         from auv_common.core.codecs import (dt_to_ns, odom_fields, raw_cmd,
-                                                  raw_odom_state, raw_step)
+                                            raw_odom_state, raw_step)
         self._rclpy = rclpy
         self.ctx = Context()
         rclpy.init(context=self.ctx, domain_id=self.domain_id)
@@ -173,7 +173,7 @@ class Probe:
             ex.remove_node(self.node)
 
     def topic_types(self) -> dict:
-        return {name: types for name, types in self.node.get_topic_names_and_types()}
+        return dict(self.node.get_topic_names_and_types())
 
     def publishers_info(self, topic: str):
         return self.node.get_publishers_info_by_topic(topic)
@@ -188,7 +188,8 @@ class Probe:
 
 
 class GraphRun:
-    """The node processes of ``params_dir`` (params.yaml, nodes.txt) plus the probe.
+    """
+    The node processes of ``params_dir`` (params.yaml, nodes.txt) plus the probe.
 
     Parameters
     ----------
@@ -218,6 +219,7 @@ class GraphRun:
     stop_timeout : float
         Seconds each process has to exit after SIGINT before SIGKILL (a container of many
         nodes needs more).
+
     """
 
     def __init__(self, params_dir: Path, log_dir: Path, container: bool = False,
@@ -295,7 +297,7 @@ class GraphRun:
         return p
 
     def failed_early(self):
-        """Processes that ended (other than the clock after a completed run)."""
+        """Return the processes that ended (other than the clock after a completed run)."""
         return [p for p in self.procs if p.poll() is not None and p is not self.clock_proc]
 
     def wait_for_clock_line(self, text: str, timeout: float) -> None:

@@ -1,4 +1,5 @@
-"""The functional core of every package imports no ROS (docs/INTERFACES.md: functional core).
+"""
+The functional core of every package imports no ROS (docs/INTERFACES.md: functional core).
 
 Each core module is imported in a fresh interpreter; after each import the test lists the
 modules that import pulled in and fails if any is ROS: ``rclpy`` (or a submodule), a

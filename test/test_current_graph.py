@@ -1,4 +1,5 @@
-"""The fossen plant in an ocean current through the node graph (real processes, real DDS).
+"""
+The fossen plant in an ocean current through the node graph (real processes, real DDS).
 
 One launcher run (``scripts/run_formation.sh SCENARIO --plant fossen --current 0.3,150``,
 recorded and analysed from the bag) serves every test: scenario 1 with 3 vehicles for
@@ -140,7 +141,8 @@ def test_bag_says_what_the_run_was(launched, reference):
 
 
 def test_formation_holds_in_the_current(launched):
-    """Check the formation in the target's frame after the switch.
+    """
+    Check the formation in the target's frame after the switch.
 
     The lead sits on the target's track L behind it and the wings in their slots, within
     centimetres to decimetres at 100 s (the runner's 150 s runs at 20 Hz: within a few

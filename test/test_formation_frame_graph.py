@@ -1,23 +1,23 @@
-"""Scenarios 1-3 through the node graph: the formation where the thesis puts it (issue 8).
+"""
+Scenarios 1-3 through the node graph: the formation where the thesis puts it (issue 8).
 
 Each scenario runs its full default duration through the launcher (real processes, real
 DDS, recorded and analysed from the bag), the graph nodes in one process (``--container``:
-the same payloads as one process per node, ``test_graph.py``; three times faster here).  The target-frame errors that the launcher
-prints and writes to metrics.json equal the monolithic runner's (lockstep), and they bound
-the formation: the lead on the target's track L behind it, the wings abreast at +-W, no
-rudder chatter.
+the same payloads as one process per node, ``test_graph.py``; three times faster here).
+The target-frame errors that the launcher prints and writes to metrics.json equal the
+monolithic runner's (lockstep), and they bound the formation: the lead on the target's
+track L behind it, the wings abreast at +-W, no rudder chatter.
 """
 
 import json
 import math
+from pathlib import Path
 import subprocess
 import sys
-from pathlib import Path
-
-import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))    # importlib mode: helpers
 from proc_utils import launcher_domain, ros_env  # noqa: E402
+import pytest  # noqa: E402
 
 pytestmark = pytest.mark.graph
 WS = Path(__file__).resolve().parents[1]

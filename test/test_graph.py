@@ -1,4 +1,5 @@
-"""The node graph as real processes over real DDS (launch_testing-shaped, see graph_fixtures).
+"""
+The node graph as real processes over real DDS (launch_testing-shaped, see graph_fixtures).
 
 One lockstep run of scenario 1 (3 vehicles, the full 150 s at 20 Hz) is shared by the
 active tests (topics, stamps, search -> track, convergence, runner equivalence, gains,
@@ -9,20 +10,18 @@ post-shutdown checks (exit codes 0, no traceback in any output).
 """
 
 import math
+from pathlib import Path
 import subprocess
 import sys
 import time
-from pathlib import Path
-
-import numpy as np
-import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))    # importlib mode: helpers
-
-from graph_fixtures import (WS, GraphRun, executable, read_params,  # noqa: E402
-                            write_params, write_yaml)
+from graph_fixtures import (executable, GraphRun, read_params,  # noqa: E402
+                            write_params, write_yaml, WS)
+import numpy as np  # noqa: E402
 from proc_utils import (launcher_domain, ros_env, start_process,  # noqa: E402
                         stop_process, unique_domain_id)
+import pytest  # noqa: E402
 
 pytestmark = pytest.mark.graph
 
@@ -95,7 +94,7 @@ def test_latched_topics_are_transient_local(run1):
         infos = [p for p in run1.probe.publishers_info(topic) if p.node_name == node]
         assert len(infos) == 1, (topic, infos)
         assert infos[0].qos_profile.durability == DurabilityPolicy.TRANSIENT_LOCAL
-    odom = [p for p in run1.probe.publishers_info('/auv0/odom')]
+    odom = list(run1.probe.publishers_info('/auv0/odom'))
     assert odom and odom[0].qos_profile.reliability == ReliabilityPolicy.RELIABLE
 
 
@@ -171,7 +170,8 @@ def test_diagnostics_published(run1):
 
 
 def test_graph_matches_runner(run1):
-    """Lockstep trajectories equal the monolithic runner's (INTERFACES.md step semantics).
+    """
+    Lockstep trajectories equal the monolithic runner's (INTERFACES.md step semantics).
 
     The graph rounds headings (quaternions) and contacts (base_link points) at the last
     bit; this closed loop amplifies a 1e-16 difference to ~0.3 m over scenario 1, so the
@@ -219,8 +219,11 @@ def test_all_in_one_process_identical(run1, tmp_path):
 
 
 def test_realtime_mode(tmp_path):
-    """Realtime at rtf 5: paced by the wall clock, the dynamics steps on every tick, the
-    controller computes on the ticks after its inputs first arrive, stale inputs are flagged.
+    """
+    Realtime at rtf 5: paced by the wall clock.
+
+    The dynamics steps on every tick, the controller computes on the ticks after its inputs
+    first arrive, stale inputs are flagged.
 
     How soon the first command comes depends on how loaded the machine is at start-up (the
     clock does not wait for anyone in realtime mode), so the command coverage is counted
@@ -359,7 +362,8 @@ def test_launcher_runs_and_stops_every_node(tmp_path):
 
 
 def test_launcher_names_the_failing_node(tmp_path):
-    """A node that fails at start-up stops the run; the launcher names it and its error.
+    """
+    A node that fails at start-up stops the run; the launcher names it and its error.
 
     (An override file can only change values, not types: rcl keeps the first file's type.)
     """

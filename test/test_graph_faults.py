@@ -1,4 +1,5 @@
-"""Faults in the real node graph (issue 5, node side): lost vehicles, bad input, restarts.
+"""
+Faults in the real node graph (issue 5, node side): lost vehicles, bad input, restarts.
 
 * Lost vehicles in lockstep: the three nodes of the lead (then of a wing) are SIGKILLed at
   sim t = 40 s of a scenario-1 run; the sim clock declares the vehicle down after
@@ -15,18 +16,16 @@ Every GraphRun ends with the post-shutdown checks (exit codes, no traceback in a
 """
 
 import math
+from pathlib import Path
 import random
 import re
 import signal
 import sys
 import time
-from pathlib import Path
-
-import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))    # importlib mode: helpers
-
-from graph_fixtures import GraphRun, executable, read_params  # noqa: E402
+from graph_fixtures import executable, GraphRun  # noqa: E402
+import pytest  # noqa: E402
 
 pytestmark = pytest.mark.graph
 
@@ -57,7 +56,7 @@ def _params(tmp_path, duration=DURATION, record=True):
 
 
 def _start_recorder(g):
-    """The recorder as one more process of the run (reaped and checked with the others)."""
+    """Start the recorder as one more process of the run (reaped and checked with the rest)."""
     p = g._start([executable('auv_bag', 'record'), '--ros-args', '-r',
                   '__node:=recorder', '--params-file', str(g.dir / 'params.yaml')], 'recorder')
     return p
@@ -73,7 +72,7 @@ def _wait_sim_time(g, t, timeout=120.0):
 
 
 def _wait_done(g, victims, timeout=120.0):
-    """The clock's DONE line while the victims are dead (g.wait_done refuses dead nodes)."""
+    """Wait for the clock's DONE line while the victims are dead (g.wait_done would refuse)."""
     deadline = time.monotonic() + timeout
     while 'DONE' not in g.clock_proc.stdout_text():
         dead = [p for p in g.procs if p.poll() is not None and p.name not in victims]
@@ -126,7 +125,7 @@ def _lost_vehicle_run(tmp_path, victim):
     from auv_bag.reader import BagReader
     params = _params(tmp_path)
     labels = {f'auv{victim}_{n}' for n in ('dynamics_sim', 'lq_controller',
-                                             'formation_planner')}
+                                           'formation_planner')}
     extra = {'/sim_clock': {'extra_ready': ['/graph_test_probe', '/recorder'],
                             'vehicle_timeout': 2.0, 'barrier_timeout': 20.0}}
     with GraphRun(params, tmp_path / 'g', extra_params=extra, linger=3.0,
@@ -141,7 +140,8 @@ def _lost_vehicle_run(tmp_path, victim):
         wall_after = time.monotonic() - t_wall
         out = g.clock_proc.stdout_text()
         assert f'auv{victim} is DOWN from step' in out, out
-        assert g.probe.status[-1].startswith(f'done: {round(DURATION / g.dt)} steps'), g.probe.status
+        assert g.probe.status[-1].startswith(f'done: {round(DURATION / g.dt)} steps'), \
+            g.probe.status
         survivors = [i for i in range(N_VEH) if i != victim]
         for i in survivors:
             assert g.probe.odom[i][-1][0] == g.n_steps - 1
@@ -342,8 +342,11 @@ class Fuzzer:
         return msg, d
 
     def _packet(self, msg, d, val, sender):
-        """An AcousticPacket with defect ``d`` (a field NaN / Inf / absurd, a wrong frame,
-        mode or sender, a random covariance)."""
+        """
+        Return an AcousticPacket with defect ``d``.
+
+        A field NaN / Inf / absurd, a wrong frame, mode or sender, a random covariance.
+        """
         r = self.rng
         msg.header.frame_id = 'wrong_frame' if d == 'frame' else 'map'
         msg.sender = r.choice((sender + 1, 999)) if d == 'sender' else sender
@@ -446,7 +449,8 @@ def test_fuzzed_inputs_rejected_and_counted(tmp_path, mode):
 # ---- restart a controller midway -------------------------------------------------------------
 
 def test_restarted_controller_recovers(tmp_path):
-    """SIGKILL /auv1/lq_controller at t = 40 s, start a fresh one with the same params.
+    """
+    SIGKILL /auv1/lq_controller at t = 40 s, start a fresh one with the same params.
 
     ``vehicle_timeout`` 1 s: the clock declares auv1 down before the new process is up, so
     this takes the rejoin path: the new controller gets the last odometry and reference
@@ -527,8 +531,11 @@ class NetnsGraphRun(GraphRun):
 
 
 def test_vehicle_in_own_network_namespace(tmp_path, monkeypatch):
-    """auv2's three nodes in their own netns, DDS (UDPv4 only, no shared memory) over a veth
-    pair 10.231.N.1 <-> 10.231.N.2; the formation still tracks as on one host."""
+    """
+    Run auv2's three nodes in their own netns; the formation still tracks as on one host.
+
+    DDS (UDPv4 only, no shared memory) over a veth pair 10.231.N.1 <-> 10.231.N.2.
+    """
     import os
     import subprocess
     why = _netns_ok()

@@ -1,4 +1,5 @@
-"""Unit tests of the graph's ROS-side helpers (no node processes).
+"""
+Unit tests of the graph's ROS-side helpers (no node processes).
 
 * ``params_spec.validate_flat``: defaults, strict types (no silent int -> double), ranges,
   choices, required and unknown names, one-line messages; every package's SPECS build
@@ -11,11 +12,10 @@
 import math
 import random
 
+from auv_common.core import codecs as C
+from auv_common.core.params_spec import check_value, ParamSpec, validate_flat
 import numpy as np
 import pytest
-
-from auv_common.core import codecs as C
-from auv_common.core.params_spec import ParamSpec, check_value, validate_flat
 
 SPECS = [
     ParamSpec('L', 15.0, 'lead distance', 'm', min=0.0),
@@ -138,7 +138,7 @@ def test_descriptors():
 # ---- CDR fast path ------------------------------------------------------------------------
 
 def _fill_odom(child: str, ns: int, x):
-    """An rclpy Odometry with state ``x`` (the reference our codec must reproduce)."""
+    """Build an rclpy Odometry with state ``x`` (the reference our codec must reproduce)."""
     from nav_msgs.msg import Odometry
     u, v, r, X, Y, psi = x
     msg = Odometry()
@@ -214,6 +214,7 @@ def test_twist_stamped_codec_matches_rclpy(frame):
     assert C.raw_twist_linear_xy(theirs) == (0.3 * math.cos(1.2), -0.25)
     assert C.raw_stamp_ns(theirs) == 7_250_000_000
 
+
 @pytest.mark.parametrize('poses', [[], [(1.0, 2.0, 0.3, 0.9)],
                                    [(1.0, 2.0, 0.3, 0.9), (-3.0, 4.0, 0.0, 1.0)]])
 def test_pose_array_codec_matches_rclpy(poses):
@@ -250,11 +251,11 @@ def test_heading_round_trip(psi):
 
 @pytest.mark.parametrize('est', [
     None,
-    dict(stamp=24 * 0.05, x=3.0, y=4.0),            # on the step grid: k * dt exactly
-    dict(stamp=24 * 0.05, x=3.0, y=4.0, heading=0.7, speed=1.5),
-    dict(stamp=1.23456, x=3.0, y=4.0, heading=None, speed=0.0),     # off the grid
-    dict(stamp=50 * 0.05, x=-3.0, y=4.5, heading=-2.9, speed=1.2,
-         cov=np.arange(16.0).reshape(4, 4) / 7.0),
+    {'stamp': 24 * 0.05, 'x': 3.0, 'y': 4.0},            # on the step grid: k * dt exactly
+    {'stamp': 24 * 0.05, 'x': 3.0, 'y': 4.0, 'heading': 0.7, 'speed': 1.5},
+    {'stamp': 1.23456, 'x': 3.0, 'y': 4.0, 'heading': None, 'speed': 0.0},     # off the grid
+    {'stamp': 50 * 0.05, 'x': -3.0, 'y': 4.5, 'heading': -2.9, 'speed': 1.2,
+     'cov': np.arange(16.0).reshape(4, 4) / 7.0},
 ])
 @pytest.mark.parametrize('mode', ['search', 'track'])
 def test_acoustic_packet_round_trip(est, mode):

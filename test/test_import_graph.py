@@ -1,4 +1,5 @@
-"""Imports follow meaning: each package imports only the layers below it, never sideways.
+"""
+Imports follow meaning: each package imports only the layers below it, never sideways.
 
     auv_common                      the graph runtime (core + ros)
     auv_dynamics_sim                the vehicle model and its simulator
@@ -49,7 +50,7 @@ INTERFACES = {'auv_interfaces', 'tf2_msgs'}       # message packages: layer 0, o
 
 
 def project_imports() -> dict[str, dict[str, set[str]]]:
-    """package -> {imported project package -> files that import it} (code, not tests)."""
+    """Map package -> {imported project package -> files that import it} (code, not tests)."""
     pkgs = {p.parent.name for p in SRC.glob('*/package.xml')} - INTERFACES
     graph: dict[str, dict[str, set[str]]] = {}
     for pkg in sorted(pkgs):

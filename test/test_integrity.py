@@ -1,4 +1,5 @@
-"""Only the graph drives the graph: a stray publisher fails a lockstep run loudly.
+"""
+Only the graph drives the graph: a stray publisher fails a lockstep run loudly.
 
 A real graph (scenario1, lockstep) runs; once the clock is running, a foreign rclpy process
 (``foreign_publisher.py``) joins the domain:
@@ -17,12 +18,10 @@ from pathlib import Path
 import sys
 import time
 
-import pytest
-
 sys.path.insert(0, str(Path(__file__).resolve().parent))    # importlib mode: helpers
-
 from graph_fixtures import GraphRun, write_params  # noqa: E402
 from proc_utils import start_process, stop_process  # noqa: E402
+import pytest  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
 N_VEH = 2

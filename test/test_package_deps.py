@@ -1,4 +1,5 @@
-"""Every package's package.xml declares what its code imports (ROS 2 packaging).
+"""
+Every package's package.xml declares what its code imports (ROS 2 packaging).
 
 The Python sources of each package under ``src/`` are parsed (``ast``, so imports inside
 functions count too) and every imported top-level module that is not the standard
@@ -21,11 +22,11 @@ from __future__ import annotations
 
 import ast
 import os
+from pathlib import Path
 import shutil
 import subprocess
 import sys
 import xml.etree.ElementTree as ET
-from pathlib import Path
 
 import pytest
 import yaml
@@ -126,7 +127,7 @@ def _missing(pkg: Path) -> list[str]:
                 if kind == 'test_depend' and mod in local:
                     continue
                 if kind == 'test_depend' and mod in ROOT_TEST_MODULES:
-                    problems.append(f'{f.relative_to(pkg.parent)}: imports the workspace\'s '
+                    problems.append(f"{f.relative_to(pkg.parent)}: imports the workspace's "
                                     f'test helper {mod!r}; expected auv_common.testing '
                                     '(colcon test runs a package without the root test/)')
                     continue
@@ -151,8 +152,11 @@ def test_package_xml_declares_every_import(pkg):
 
 
 def _unused(pkg: Path) -> list[str]:
-    """Workspace packages declared as run-time dependencies that the code never imports
-    (a sideways dependency that is not there misstates the architecture)."""
+    """
+    Return the workspace packages declared as run-time dependencies the code never imports.
+
+    A sideways dependency that is not there misstates the architecture.
+    """
     workspace = {p.name for p in PACKAGES}
     run, _ = _declared(pkg)
     code, _ = _sources(pkg)
@@ -193,9 +197,12 @@ def test_keys_rosdep_lacks_are_defined_in_the_repository():
 
 
 def test_colcon_can_order_the_workspace():
-    """Every dependency kind counts for colcon's order (test_depend too): a cycle stops
-    ``colcon build`` on a fresh clone before anything is built, so it is checked with the
-    real colcon, not with a copy of its rules."""
+    """
+    Every dependency kind counts for colcon's order (test_depend too).
+
+    A cycle stops ``colcon build`` on a fresh clone before anything is built, so it is
+    checked with the real colcon, not with a copy of its rules.
+    """
     colcon = shutil.which('colcon') or str(Path(sys.executable).parent / 'colcon')
     out = subprocess.run([colcon, 'list', '--topological-order', '--names-only',
                           '--base-paths', str(SRC)],

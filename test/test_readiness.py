@@ -1,4 +1,5 @@
-"""Start-up readiness and late subscribers, with real rclpy and DDS (one process).
+"""
+Start-up readiness and late subscribers, with real rclpy and DDS (one process).
 
 * A publisher with named consumers is not ready while only a reader outside the graph
   (a probe, the recorder, ``ros2 topic echo``) is matched: the first message would miss
@@ -8,14 +9,13 @@
   that message again once the publisher has been quiet for ``LATE_REPUBLISH_S``.
 """
 
+from pathlib import Path
 import sys
 import time
-from pathlib import Path
-
-import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))    # importlib mode: helpers
 from proc_utils import ros_context, unique_domain_id  # noqa: E402
+import pytest  # noqa: E402
 
 pytestmark = pytest.mark.graph
 

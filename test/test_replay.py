@@ -1,4 +1,5 @@
-"""A recorded run of the launcher: analysed, and replayed into a fresh controller (issue 4).
+"""
+A recorded run of the launcher: analysed, and replayed into a fresh controller (issue 4).
 
 * ``scripts/run_formation.sh`` records scenario 1 to ``OUT/bag`` and analyses it; the
   metrics of the bag equal the monolithic runner's metrics for the same scenario.
@@ -9,17 +10,16 @@
 """
 
 import json
+from pathlib import Path
 import subprocess
 import sys
 import time
-from pathlib import Path
-
-import numpy as np
-import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))    # importlib mode: helpers
+import numpy as np  # noqa: E402
 from proc_utils import (launcher_domain, ros_context, ros_env, start_process,  # noqa: E402
-                        stop_process, unique_domain_id, wait_until, ws_executable)
+                        stop_process, unique_domain_id, ws_executable)
+import pytest  # noqa: E402
 
 pytestmark = pytest.mark.graph
 WS = Path(__file__).resolve().parents[1]

@@ -1,4 +1,5 @@
-"""SIGINT at any moment: every node exits 0 without a traceback (auv_common.ros.main).
+"""
+SIGINT at any moment: every node exits 0 without a traceback (auv_common.ros.main).
 
 rclpy's own signal handler shut the context down under a running timer (``RCLError:
 publisher's context is invalid``, ~3 % of runs exited 1); ``main_for`` now only sets a flag
@@ -14,11 +15,9 @@ import signal
 import sys
 import time
 
-import pytest
-
 sys.path.insert(0, str(Path(__file__).resolve().parent))    # importlib mode: helpers
-
 from graph_fixtures import GraphRun, write_params  # noqa: E402
+import pytest  # noqa: E402
 
 ROUNDS = 3
 

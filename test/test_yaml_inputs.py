@@ -1,4 +1,5 @@
-"""Every YAML file the project reads refuses duplicate keys and non-UTF-8 bytes in one line.
+"""
+Every YAML file the project reads refuses duplicate keys and non-UTF-8 bytes in one line.
 
 The readers: scenarios (auv_bringup.scenario), sweep specs and conditions files
 (auv_sweep), vehicle parameter files (auv_dynamics_sim, both plants), the Table 4.1 set-up
