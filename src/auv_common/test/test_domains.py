@@ -16,7 +16,8 @@ def probe(dom: int) -> str:
 
 
 def released(dom: int) -> bool:
-    """Return whether ``dom`` is free or held by a process other than this one.
+    """
+    Return whether ``dom`` is free or held by a process other than this one.
 
     Other test runs on this machine claim from the same range, so a released id may be
     taken again at once; what matters is that this process no longer holds it.
