@@ -17,6 +17,8 @@
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>auv_common</exec_depend>
 
+  <test_depend>ament_flake8</test_depend>
+  <test_depend>ament_pep257</test_depend>
   <test_depend>python3-pytest</test_depend>
   <!-- The tests take their reference histories from the monolithic runner (auv_bringup) and
        write bags from real messages (nav_msgs, sensor_msgs, std_msgs, rosgraph_msgs).

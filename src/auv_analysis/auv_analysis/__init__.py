@@ -1,4 +1,5 @@
-"""The analysis of a run: metrics, the thesis's chapter-6 figures, bags and runner output.
+"""
+The analysis of a run: metrics, the thesis's chapter-6 figures, bags and runner output.
 
 * :mod:`auv_analysis.metrics` -- :class:`~auv_analysis.metrics.Histories` and the metrics;
 * :mod:`auv_analysis.plots` -- the figures;

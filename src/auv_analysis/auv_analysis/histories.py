@@ -1,4 +1,5 @@
-"""Rebuilding the run's :class:`~auv_analysis.metrics.Histories` from recorded messages.
+"""
+Rebuilding the run's :class:`~auv_analysis.metrics.Histories` from recorded messages.
 
 Input: ``(topic, log_time_ns, data)`` with ``data`` the message's CDR bytes, as the bag
 stores them, decoded with the graph's own codecs (:mod:`auv_analysis._codecs`).  Messages are
@@ -32,17 +33,16 @@ Pure module (numpy and the codecs; no ROS).
 
 from __future__ import annotations
 
+from dataclasses import dataclass, field
 import functools
 import re
 import struct
-from dataclasses import dataclass, field
 from typing import Any, Iterable, Optional
-
-import numpy as np
 
 from auv_analysis import _codecs as codecs
 from auv_analysis.metrics import Histories
 from auv_analysis.run_info import DEFAULT_L, DEFAULT_W
+import numpy as np
 
 __all__ = ['AnalyzeError', 'histories_from_messages', 'route', 'collect', 'Streams',
            'VEHICLE_TOPIC', 'PACKET_TOPIC', 'TARGET_TOPIC', 'CLOCK_TOPIC', 'CURRENT_TOPIC',
@@ -62,8 +62,11 @@ class AnalyzeError(ValueError):
 
 @functools.lru_cache(maxsize=None)
 def route(topic: str) -> Optional[tuple]:
-    """``(kind, vehicle)`` of a topic the analysis reads (``('odom', 0)``, ``('clock', None)``,
-    ``('packet', 2)`` ...), or None for any other topic."""
+    """
+    Return ``(kind, vehicle)`` of a topic the analysis reads, or None for any other topic.
+
+    For example ``('odom', 0)``, ``('clock', None)``, ``('packet', 2)`` ...
+    """
     if topic == TARGET_TOPIC:
         return 'target', None
     if topic == CLOCK_TOPIC:
@@ -145,7 +148,7 @@ def collect(messages: Iterable[tuple[str, int, bytes]], source: str) -> Streams:
 
 
 def _vehicles(s: Streams, source: str) -> list[int]:
-    """The vehicle indices, after checking that every needed stream has messages."""
+    """Return the vehicle indices, after checking that every needed stream has messages."""
     if not s.odom:
         raise AnalyzeError(f'{source}: no vehicle odometry; expected /auvN/odom '
                            f'(nav_msgs/msg/Odometry) messages, found none')
@@ -156,13 +159,13 @@ def _vehicles(s: Streams, source: str) -> list[int]:
         missing.append(TARGET_TOPIC)
     if missing:
         raise AnalyzeError(f'{source}: incomplete recording; expected messages on every '
-                           f'vehicle\'s odom, cmd and reference and on {TARGET_TOPIC}, found '
+                           f"vehicle's odom, cmd and reference and on {TARGET_TOPIC}, found "
                            f'none on {", ".join(missing)}')
     return vehicles
 
 
 def _infer_dt(s: Streams, source: str) -> float:
-    """The step (s): the median spacing of the odometry stamps."""
+    """Return the step (s): the median spacing of the odometry stamps."""
     all_ns = np.unique(np.concatenate([np.fromiter(o, np.int64) for o in s.odom.values()]))
     if len(all_ns) < 2:
         raise AnalyzeError(f'{source}: expected at least 2 odometry stamps to infer the '
@@ -207,7 +210,8 @@ def _steps(s: Streams, vehicles: list[int], dt_ns: float) -> _Steps:
 
 
 def _ffill(stream: dict, grid: np.ndarray, width: int) -> tuple[np.ndarray, int]:
-    """Values of ``stream`` (step -> value) on ``grid``: forward-filled, back-filled at start.
+    """
+    Values of ``stream`` (step -> value) on ``grid``: forward-filled, back-filled at start.
 
     Returns the (len(grid), width) array and the number of grid steps that were filled.
     """
@@ -250,8 +254,11 @@ def _modes(s: Streams, vehicles: list[int], grid: np.ndarray, dt_ns: float
 
 def _slot_offsets(s: Streams, vehicles: list[int], grid: np.ndarray,
                   dt_ns: float) -> np.ndarray | None:
-    """(n, N, 2) the slot each vehicle steered to, from its packets (held while it sent
-    none); None when the bag has no packets."""
+    """
+    Return (n, N, 2) the slot each vehicle steered to, from its packets.
+
+    Held while it sent none; None when the bag has no packets.
+    """
     if not s.slots:
         return None
     out = np.zeros((len(grid), len(vehicles), 2))
@@ -286,7 +293,8 @@ def histories_from_messages(messages: Iterable[tuple[str, int, bytes]], *,
                             thrust_max: float | None = None,
                             rudder_max: float | None = None,
                             source: str = 'messages') -> tuple[Histories, list[str]]:
-    """Rebuild :class:`Histories` from recorded messages (rules in the module docstring).
+    """
+    Rebuild :class:`Histories` from recorded messages (rules in the module docstring).
 
     ``messages``: ``(topic, log_time_ns, cdr_bytes)`` in the bag's (log-time) order, which
     places each ``/auvN/mode`` message.  ``dt`` None: the median spacing of the odometry

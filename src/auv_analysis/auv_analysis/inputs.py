@@ -1,4 +1,5 @@
-"""The two inputs of the analysis: a monolithic-runner folder and a recorded bag.
+"""
+The two inputs of the analysis: a monolithic-runner folder and a recorded bag.
 
 A bag is read with :class:`auv_bag.reader.BagReader` as raw CDR bytes (no deserialization:
 :mod:`auv_analysis.histories` decodes them with the graph's codecs); its run description
@@ -10,17 +11,16 @@ Pure module (no ROS).
 
 from __future__ import annotations
 
-import json
-import re
 from dataclasses import dataclass, field
+import json
 from pathlib import Path
+import re
 from typing import Optional
-
-import numpy as np
 
 from auv_analysis import run_info
 from auv_analysis.histories import AnalyzeError, histories_from_messages, route
 from auv_analysis.metrics import Histories
+import numpy as np
 
 __all__ = ['Loaded', 'RUNNER_FILE', 'classify', 'load_run_folder', 'load_bag', 'stored_texts']
 
@@ -67,14 +67,18 @@ def classify(path: Path) -> str:
     entries = sorted(p.name for p in path.iterdir())
     found = ('an empty folder' if not entries else
              'a folder holding ' + ', '.join(entries[:6]) + (', ...' if len(entries) > 6
-                                                              else ''))
+                                                             else ''))
     raise AnalyzeError(f'{path}: not a run folder or a bag; expected {RUNNER_FILE} (runner '
                        f'output), metadata.yaml or *.mcap (bag), found {found}')
 
 
 def _npz_arrays(npz: Path) -> tuple[dict, Optional[np.ndarray], dict]:
-    """The required arrays, ``track_slots`` (or None) and the optional arrays
-    (``current``, ``thrust_max``, ``rudder_max``) of a runner histories file."""
+    """
+    Return the arrays of a runner histories file.
+
+    The required arrays, ``track_slots`` (or None) and the optional arrays (``current``,
+    ``thrust_max``, ``rudder_max``).
+    """
     try:
         with np.load(npz) as d:
             missing = [k for k in _RUNNER_KEYS if k not in d.files]
@@ -96,7 +100,7 @@ def _npz_arrays(npz: Path) -> tuple[dict, Optional[np.ndarray], dict]:
 
 
 def load_run_folder(folder: Path) -> Loaded:
-    """A monolithic-runner output folder (``histories.npz``; scenario from ``metrics.json``)."""
+    """Load a monolithic-runner output folder (``histories.npz``; scenario: metrics.json)."""
     a, slots, opt = _npz_arrays(folder / RUNNER_FILE)
     limits = {k: float(opt[k]) for k in ('thrust_max', 'rudder_max') if k in opt}
     h = Histories(t=a['t'], x=a['x'], tau=a['tau'], x_ref=a['x_ref'], target=a['target'],
@@ -113,8 +117,12 @@ def load_run_folder(folder: Path) -> Loaded:
 
 
 def stored_texts(reader, path: Path) -> list[tuple[str, str]]:
-    """``(name, text)`` of the configuration stored with a bag: attachments, metadata
-    records, then YAML files in the bag folder other than ``metadata.yaml``."""
+    """
+    Return the ``(name, text)`` of the configuration stored with a bag.
+
+    Attachments, metadata records, then YAML files in the bag folder other than
+    ``metadata.yaml``.
+    """
     files = {f.path for f in reader.mcap_files}
     prefix = next(iter(files)).name if len(files) == 1 else path.name
     found = [(f'{prefix}#attachment:{a.name}', a.data.decode('utf-8', 'replace'))
@@ -132,8 +140,12 @@ def stored_texts(reader, path: Path) -> list[tuple[str, str]]:
 
 
 def _in_log_time_order(reader, topics) -> list[tuple[str, int, bytes]]:
-    """``(topic, log_time, data)`` of the analysed topics in log-time order (which places the
-    unstamped /auvN/mode messages): read in file order, sorted only if the file is not."""
+    """
+    Return ``(topic, log_time, data)`` of the analysed topics in log-time order.
+
+    Log-time order places the unstamped /auvN/mode messages: read in file order, sorted
+    only if the file is not.
+    """
     wanted = [t for t in topics if route(t) is not None]
     out = [(m.topic, m.log_time_ns, m.data) for m in reader.raw_messages(wanted, order='file')]
     if any(b[1] < a[1] for a, b in zip(out, out[1:])):
@@ -149,10 +161,13 @@ def _bag_run_info(reader, path: Path, n_vehicles: int, scenario: Optional[str]):
 
 
 def load_bag(path: Path, scenario: Optional[str] = None, recover: bool = False) -> Loaded:
-    """A recorded bag (rosbag2 folder or ``.mcap`` file); ``scenario`` for a bag without
-    a stored run description (a run.json, a scenario file or name); ``recover``: a bag whose
-    recorder was killed, read linearly (``BagReader(recover=True)``; its warnings become
-    notes)."""
+    """
+    Load a recorded bag (rosbag2 folder or ``.mcap`` file).
+
+    ``scenario`` for a bag without a stored run description (a run.json, a scenario file
+    or name); ``recover``: a bag whose recorder was killed, read linearly
+    (``BagReader(recover=True)``; its warnings become notes).
+    """
     from auv_bag.reader import BagReader
     path = Path(path)
     reader = BagReader(path, recover=recover)

@@ -1,4 +1,5 @@
-"""What the analysis needs to know about a run besides its messages: L, W, slots, dt, limits.
+"""
+What the analysis needs to know about a run besides its messages: L, W, slots, dt, limits.
 
 A run records it in a small description, ``run.json`` (written by ``make_params`` into the
 run folder and attached to the bag by the recorder)::
@@ -21,18 +22,17 @@ Pure module (yaml, json and the formation core; no ROS).
 
 from __future__ import annotations
 
+from dataclasses import dataclass, field, replace
 import json
 import math
-import re
-from dataclasses import dataclass, field, replace
 from pathlib import Path
+import re
 from typing import Any, Optional
-
-import numpy as np
-import yaml
 
 from auv_analysis._codecs import find_config
 from auv_common.core.util import parse_yaml_strict, read_text_utf8
+import numpy as np
+import yaml
 
 __all__ = ['RUN_FILE', 'RUN_FORMAT', 'RunInfo', 'from_run_json', 'from_scenario_yaml',
            'defaults', 'from_texts', 'from_argument', 'DEFAULT_L', 'DEFAULT_W']
@@ -62,8 +62,8 @@ class RunInfo:
 
     def histories_kwargs(self) -> dict:
         """Keyword arguments of :func:`auv_analysis.histories.histories_from_messages`."""
-        return dict(dt=self.dt, L=self.L, W=self.W, track_slots=self.track_slots,
-                    thrust_max=self.thrust_max, rudder_max=self.rudder_max)
+        return {'dt': self.dt, 'L': self.L, 'W': self.W, 'track_slots': self.track_slots,
+                'thrust_max': self.thrust_max, 'rudder_max': self.rudder_max}
 
 
 def _number(doc: dict, key: str, source: str, positive: bool = True) -> float:
@@ -83,7 +83,7 @@ def _slots(value: Any, source: str, key: str) -> np.ndarray:
 
 
 def from_run_json(text: str, source: str) -> RunInfo:
-    """A ``run.json`` text -> :class:`RunInfo`; ValueError (one line) when malformed."""
+    """Parse a ``run.json`` text to a :class:`RunInfo`; ValueError (one line) if malformed."""
     try:
         doc = json.loads(text)
     except ValueError as exc:
@@ -116,7 +116,7 @@ def _track_slots(track: Any, n: int, W: float, source: str) -> Optional[np.ndarr
 
 
 def from_scenario_yaml(text: str, n_vehicles: int, source: str) -> Optional[RunInfo]:
-    """A scenario file read as plain YAML (no bringup): RunInfo, or None if not a scenario."""
+    """Read a scenario file as plain YAML (no bringup): RunInfo, or None if not a scenario."""
     try:
         doc = yaml.safe_load(text)
     except yaml.YAMLError:
@@ -139,7 +139,8 @@ def defaults(why: str) -> RunInfo:
 
 
 def from_texts(texts, n_vehicles: int) -> Optional[RunInfo]:
-    """The best description among ``(name, text)`` stored with a bag: run.json, then scenario.
+    """
+    Return the best description among ``(name, text)`` stored with a bag (run.json first).
 
     ``name`` ends with the file name (``...attachment:run.json``); scenario-like names first.
     """
