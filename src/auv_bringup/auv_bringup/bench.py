@@ -1,4 +1,5 @@
-"""``make bench``: speed of the node graph against the monolithic runner, in one run.
+"""
+``make bench``: speed of the node graph against the monolithic runner, in one run.
 
 Every number is a ratio measured in this run (these machines are shared and noisy; no
 wall-clock limit is asserted anywhere). The graph's real-time factor is the *marginal*
@@ -19,12 +20,12 @@ from __future__ import annotations
 import argparse
 import json
 import os
+from pathlib import Path
 import resource
 import subprocess
 import sys
 import tempfile
 import time
-from pathlib import Path
 
 from auv_bringup.runner import run
 from auv_bringup.scenario import load_scenario
@@ -90,8 +91,8 @@ def main(argv=None) -> int:
     print(f'monolithic runner, {sc.n_vehicles} vehicles: real-time factor {runner_rtf:.0f}',
           flush=True)
     base = {}
-    layouts = [('processes', [])] + ([] if args.no_container else [('container',
-                                                                     ['--container'])])
+    layouts = [('processes', [])] + ([] if args.no_container
+                                     else [('container', ['--container'])])
     for layout, flags in layouts:
         for n in args.vehicles:
             rtf, w1, w2 = marginal_rtf(args.scenario, n, args.short, args.long,
