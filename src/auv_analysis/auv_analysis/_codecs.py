@@ -1,3 +1,17 @@
+# Copyright 2026 AUV formation team  # noqa: A005 (a module of this package, not the builtin)
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
 The message codecs the analysis decodes bags with: the graph's own, in one place.
 
@@ -6,7 +20,7 @@ The lockstep topics travel as CDR bytes encoded by small codecs (docs/INTERFACES
 use (``auv_common.core``), so there is no second copy of any message layout here.
 
 Pure module (struct and the cores; no ROS).
-"""  # noqa: A005 - a private module of this package, not the builtin
+"""
 
 from __future__ import annotations
 

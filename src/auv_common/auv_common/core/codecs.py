@@ -1,3 +1,17 @@
+# Copyright 2026 AUV formation team  # noqa: A005 (not the builtin)
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
 The graph's wire format: stamps, headings and the CDR codecs of the lockstep messages.
 
@@ -16,7 +30,7 @@ quaternion about z from ``psi``, twist (body frame) ``linear = (u, v, 0)``,
 ``angular.z = r``.  The heading read back is ``2 atan2(qz, qw)``, in (-pi, pi] (the
 integrator does not wrap psi; the core only uses it through sin, cos and wrapped
 differences).
-"""  # noqa: A005 - auv_common.core.codecs, never imported as a top-level module
+"""
 
 from __future__ import annotations
 
