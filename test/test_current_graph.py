@@ -1,4 +1,19 @@
-"""The fossen plant in an ocean current through the node graph (real processes, real DDS).
+# Copyright 2026 AUV formation team
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+The fossen plant in an ocean current through the node graph (real processes, real DDS).
 
 One launcher run (``scripts/run_formation.sh SCENARIO --plant fossen --current 0.3,150``,
 recorded and analysed from the bag) serves every test: scenario 1 with 3 vehicles for
@@ -140,7 +155,8 @@ def test_bag_says_what_the_run_was(launched, reference):
 
 
 def test_formation_holds_in_the_current(launched):
-    """Check the formation in the target's frame after the switch.
+    """
+    Check the formation in the target's frame after the switch.
 
     The lead sits on the target's track L behind it and the wings in their slots, within
     centimetres to decimetres at 100 s (the runner's 150 s runs at 20 Hz: within a few

@@ -1,23 +1,37 @@
-"""Scenarios 1-3 through the node graph: the formation where the thesis puts it (issue 8).
+# Copyright 2026 AUV formation team
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Scenarios 1-3 through the node graph: the formation where the thesis puts it (issue 8).
 
 Each scenario runs its full default duration through the launcher (real processes, real
 DDS, recorded and analysed from the bag), the graph nodes in one process (``--container``:
-the same payloads as one process per node, ``test_graph.py``; three times faster here).  The target-frame errors that the launcher
-prints and writes to metrics.json equal the monolithic runner's (lockstep), and they bound
-the formation: the lead on the target's track L behind it, the wings abreast at +-W, no
-rudder chatter.
+the same payloads as one process per node, ``test_graph.py``; three times faster here).
+The target-frame errors that the launcher prints and writes to metrics.json equal the
+monolithic runner's (lockstep), and they bound the formation: the lead on the target's
+track L behind it, the wings abreast at +-W, no rudder chatter.
 """
 
 import json
 import math
+from pathlib import Path
 import subprocess
 import sys
-from pathlib import Path
-
-import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))    # importlib mode: helpers
 from proc_utils import launcher_domain, ros_env  # noqa: E402
+import pytest  # noqa: E402
 
 pytestmark = pytest.mark.graph
 WS = Path(__file__).resolve().parents[1]

@@ -1,4 +1,19 @@
-"""Imports follow meaning: each package imports only the layers below it, never sideways.
+# Copyright 2026 AUV formation team
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Imports follow meaning: each package imports only the layers below it, never sideways.
 
     auv_common                      the graph runtime (core + ros)
     auv_dynamics_sim                the vehicle model and its simulator
@@ -49,7 +64,7 @@ INTERFACES = {'auv_interfaces', 'tf2_msgs'}       # message packages: layer 0, o
 
 
 def project_imports() -> dict[str, dict[str, set[str]]]:
-    """package -> {imported project package -> files that import it} (code, not tests)."""
+    """Map package -> {imported project package -> files that import it} (code, not tests)."""
     pkgs = {p.parent.name for p in SRC.glob('*/package.xml')} - INTERFACES
     graph: dict[str, dict[str, set[str]]] = {}
     for pkg in sorted(pkgs):

@@ -1,4 +1,19 @@
-"""Only the graph drives the graph: a stray publisher fails a lockstep run loudly.
+# Copyright 2026 AUV formation team
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Only the graph drives the graph: a stray publisher fails a lockstep run loudly.
 
 A real graph (scenario1, lockstep) runs; once the clock is running, a foreign rclpy process
 (``foreign_publisher.py``) joins the domain:
@@ -17,12 +32,10 @@ from pathlib import Path
 import sys
 import time
 
-import pytest
-
 sys.path.insert(0, str(Path(__file__).resolve().parent))    # importlib mode: helpers
-
 from graph_fixtures import GraphRun, write_params  # noqa: E402
 from proc_utils import start_process, stop_process  # noqa: E402
+import pytest  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
 N_VEH = 2

@@ -1,4 +1,19 @@
-"""Start-up readiness and late subscribers, with real rclpy and DDS (one process).
+# Copyright 2026 AUV formation team
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Start-up readiness and late subscribers, with real rclpy and DDS (one process).
 
 * A publisher with named consumers is not ready while only a reader outside the graph
   (a probe, the recorder, ``ros2 topic echo``) is matched: the first message would miss
@@ -8,14 +23,13 @@
   that message again once the publisher has been quiet for ``LATE_REPUBLISH_S``.
 """
 
+from pathlib import Path
 import sys
 import time
-from pathlib import Path
-
-import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))    # importlib mode: helpers
 from proc_utils import ros_context, unique_domain_id  # noqa: E402
+import pytest  # noqa: E402
 
 pytestmark = pytest.mark.graph
 

@@ -1,4 +1,19 @@
-"""SIGINT at any moment: every node exits 0 without a traceback (auv_common.ros.main).
+# Copyright 2026 AUV formation team
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+SIGINT at any moment: every node exits 0 without a traceback (auv_common.ros.main).
 
 rclpy's own signal handler shut the context down under a running timer (``RCLError:
 publisher's context is invalid``, ~3 % of runs exited 1); ``main_for`` now only sets a flag
@@ -14,11 +29,9 @@ import signal
 import sys
 import time
 
-import pytest
-
 sys.path.insert(0, str(Path(__file__).resolve().parent))    # importlib mode: helpers
-
 from graph_fixtures import GraphRun, write_params  # noqa: E402
+import pytest  # noqa: E402
 
 ROUNDS = 3
 

@@ -1,4 +1,19 @@
-"""Rebuilding the run's :class:`~auv_analysis.metrics.Histories` from recorded messages.
+# Copyright 2026 AUV formation team
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Rebuilding the run's :class:`~auv_analysis.metrics.Histories` from recorded messages.
 
 Input: ``(topic, log_time_ns, data)`` with ``data`` the message's CDR bytes, as the bag
 stores them, decoded with the graph's own codecs (:mod:`auv_analysis._codecs`).  Messages are
@@ -14,7 +29,10 @@ matched by ``header.stamp`` (sim time ``t_k = k dt``, docs/INTERFACES.md, "Step 
 * the mode: from the acoustic packets ``/acomms/auvN/state`` (stamped, exact step) when
   recorded; else ``/auvN/mode`` (std_msgs/String, latched, published on change, no stamp),
   placed at the step of the latest sim time seen before it in the bag (the last ``/clock`` or
-  odometry stamp in log-time order); forward-filled, ``search`` until the first one.
+  odometry stamp in log-time order); forward-filled, ``search`` until the first one;
+* ``/sim/alive`` (std_msgs/String, latched, the sim clock's live set: JSON events ``[N, k,
+  up]``) -> ``Histories.alive[k, N]``, decoded with the graph's own ``parse_alive`` /
+  ``alive_at`` (the last message holds every event); None for a bag without it.
 
 The step grid is the union of the steps of every ``/auvN/odom`` stamp. Trailing steps that
 are incomplete (a vehicle's odometry there but not its command or reference, or no target
@@ -29,26 +47,27 @@ Pure module (numpy and the codecs; no ROS).
 
 from __future__ import annotations
 
+from dataclasses import dataclass, field
 import functools
 import re
 import struct
-from dataclasses import dataclass, field
 from typing import Any, Iterable, Optional
-
-import numpy as np
 
 from auv_analysis import _codecs as codecs
 from auv_analysis.metrics import Histories
 from auv_analysis.run_info import DEFAULT_L, DEFAULT_W
+import numpy as np
 
 __all__ = ['AnalyzeError', 'histories_from_messages', 'route', 'collect', 'Streams',
-           'VEHICLE_TOPIC', 'PACKET_TOPIC', 'TARGET_TOPIC', 'CLOCK_TOPIC', 'CURRENT_TOPIC']
+           'VEHICLE_TOPIC', 'PACKET_TOPIC', 'TARGET_TOPIC', 'CLOCK_TOPIC', 'CURRENT_TOPIC',
+           'ALIVE_TOPIC']
 
 VEHICLE_TOPIC = re.compile(r'^/auv(\d+)/(odom|cmd|reference|mode)$')
 PACKET_TOPIC = re.compile(r'^/acomms/auv(\d+)/state$')   # the packet carries the mode, stamped
 TARGET_TOPIC = '/target/odom'
 CLOCK_TOPIC = '/clock'
 CURRENT_TOPIC = '/ocean/current'
+ALIVE_TOPIC = '/sim/alive'
 
 
 class AnalyzeError(ValueError):
@@ -57,14 +76,19 @@ class AnalyzeError(ValueError):
 
 @functools.lru_cache(maxsize=None)
 def route(topic: str) -> Optional[tuple]:
-    """``(kind, vehicle)`` of a topic the analysis reads (``('odom', 0)``, ``('clock', None)``,
-    ``('packet', 2)`` ...), or None for any other topic."""
+    """
+    Return ``(kind, vehicle)`` of a topic the analysis reads, or None for any other topic.
+
+    For example ``('odom', 0)``, ``('clock', None)``, ``('packet', 2)`` ...
+    """
     if topic == TARGET_TOPIC:
         return 'target', None
     if topic == CLOCK_TOPIC:
         return 'clock', None
     if topic == CURRENT_TOPIC:
         return 'current', None
+    if topic == ALIVE_TOPIC:
+        return 'alive', None
     m = PACKET_TOPIC.match(topic)
     if m is not None:
         return 'packet', int(m.group(1))
@@ -84,6 +108,7 @@ class Streams:
     packet_modes: list = field(default_factory=list)    # (vehicle, stamp ns, 0/1)
     slots: dict = field(default_factory=dict)           # vehicle -> {ns: (along, cross)}
     current: dict = field(default_factory=dict)         # ns -> (Vx, Vy)
+    alive: Optional[dict] = None                        # parse_alive of the last /sim/alive
     now_ns: Optional[int] = None                        # latest sim time seen so far
 
     def _advance(self, ns: int) -> None:
@@ -94,6 +119,9 @@ class Streams:
         if kind == 'mode':                       # unstamped: at the latest sim time seen
             mode = 1 if codecs.raw_string(data).strip().lower() == 'track' else 0
             self.mode_events.append((i, self.now_ns, mode))
+            return
+        if kind == 'alive':                      # latched; each message holds every event
+            self.alive = codecs.parse_alive(codecs.raw_string(data))
             return
         ns = codecs.raw_stamp_ns(data)
         if kind == 'odom':
@@ -126,7 +154,7 @@ def collect(messages: Iterable[tuple[str, int, bytes]], source: str) -> Streams:
             continue
         try:
             streams.take(where[0], where[1], data)
-        except (struct.error, IndexError, ValueError, TypeError) as exc:
+        except (struct.error, IndexError, KeyError, ValueError, TypeError) as exc:
             raise AnalyzeError(f'{source}: malformed message on {topic}: '
                                f'{str(exc).splitlines()[0] if str(exc) else type(exc).__name__}'
                                ) from None
@@ -134,7 +162,7 @@ def collect(messages: Iterable[tuple[str, int, bytes]], source: str) -> Streams:
 
 
 def _vehicles(s: Streams, source: str) -> list[int]:
-    """The vehicle indices, after checking that every needed stream has messages."""
+    """Return the vehicle indices, after checking that every needed stream has messages."""
     if not s.odom:
         raise AnalyzeError(f'{source}: no vehicle odometry; expected /auvN/odom '
                            f'(nav_msgs/msg/Odometry) messages, found none')
@@ -145,13 +173,13 @@ def _vehicles(s: Streams, source: str) -> list[int]:
         missing.append(TARGET_TOPIC)
     if missing:
         raise AnalyzeError(f'{source}: incomplete recording; expected messages on every '
-                           f'vehicle\'s odom, cmd and reference and on {TARGET_TOPIC}, found '
+                           f"vehicle's odom, cmd and reference and on {TARGET_TOPIC}, found "
                            f'none on {", ".join(missing)}')
     return vehicles
 
 
 def _infer_dt(s: Streams, source: str) -> float:
-    """The step (s): the median spacing of the odometry stamps."""
+    """Return the step (s): the median spacing of the odometry stamps."""
     all_ns = np.unique(np.concatenate([np.fromiter(o, np.int64) for o in s.odom.values()]))
     if len(all_ns) < 2:
         raise AnalyzeError(f'{source}: expected at least 2 odometry stamps to infer the '
@@ -196,7 +224,8 @@ def _steps(s: Streams, vehicles: list[int], dt_ns: float) -> _Steps:
 
 
 def _ffill(stream: dict, grid: np.ndarray, width: int) -> tuple[np.ndarray, int]:
-    """Values of ``stream`` (step -> value) on ``grid``: forward-filled, back-filled at start.
+    """
+    Values of ``stream`` (step -> value) on ``grid``: forward-filled, back-filled at start.
 
     Returns the (len(grid), width) array and the number of grid steps that were filled.
     """
@@ -239,8 +268,11 @@ def _modes(s: Streams, vehicles: list[int], grid: np.ndarray, dt_ns: float
 
 def _slot_offsets(s: Streams, vehicles: list[int], grid: np.ndarray,
                   dt_ns: float) -> np.ndarray | None:
-    """(n, N, 2) the slot each vehicle steered to, from its packets (held while it sent
-    none); None when the bag has no packets."""
+    """
+    Return (n, N, 2) the slot each vehicle steered to, from its packets.
+
+    Held while it sent none; None when the bag has no packets.
+    """
     if not s.slots:
         return None
     out = np.zeros((len(grid), len(vehicles), 2))
@@ -249,6 +281,14 @@ def _slot_offsets(s: Streams, vehicles: list[int], grid: np.ndarray,
             by_step = {int(round(ns / dt_ns)): v for ns, v in s.slots[i].items()}
             out[:, j], _ = _ffill(by_step, grid, 2)
     return out
+
+
+def _alive(s: Streams, vehicles: list[int], grid: np.ndarray) -> np.ndarray | None:
+    """(n, N) bool: who the sim clock had in the run at each step; None without /sim/alive."""
+    if s.alive is None:
+        return None
+    return np.array([[codecs.alive_at(s.alive, i, int(k)) for i in vehicles] for k in grid],
+                    dtype=bool).reshape(len(grid), len(vehicles))
 
 
 def _slots(track_slots: Any, vehicles: list[int], W: float) -> np.ndarray:
@@ -267,7 +307,8 @@ def histories_from_messages(messages: Iterable[tuple[str, int, bytes]], *,
                             thrust_max: float | None = None,
                             rudder_max: float | None = None,
                             source: str = 'messages') -> tuple[Histories, list[str]]:
-    """Rebuild :class:`Histories` from recorded messages (rules in the module docstring).
+    """
+    Rebuild :class:`Histories` from recorded messages (rules in the module docstring).
 
     ``messages``: ``(topic, log_time_ns, cdr_bytes)`` in the bag's (log-time) order, which
     places each ``/auvN/mode`` message.  ``dt`` None: the median spacing of the odometry
@@ -299,5 +340,6 @@ def histories_from_messages(messages: Iterable[tuple[str, int, bytes]], *,
                   lead=np.argmax(present, axis=1).astype(np.int16), L=float(L), W=float(W),
                   track_slots=_slots(track_slots, vehicles, W),
                   slot_offset=_slot_offsets(s, vehicles, st.grid, dt * 1e9), current=water,
+                  alive=_alive(s, vehicles, st.grid),
                   extra={'vehicles': vehicles, 'dt': dt}, **arrays, **limits)
     return h, notes + filled + mode_notes

@@ -1,3 +1,17 @@
+# Copyright 2026 AUV formation team
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
 Player node: replay a bag like ``ros2 bag play``.
 
@@ -98,6 +112,7 @@ class Player(Node):
             raise PlayerError(f'start_offset {self.cfg.start_offset_ns / 1e9} s is outside the '
                               f'bag (duration {self.reader.duration_ns / 1e9:.3f} s)')
         self._pubs, self._latched, self._keep_all = {}, set(), set()
+        self._warned_lost = False                   # corrupt chunks skipped: said once
         self._make_publishers()
         self._clock_pub = None
         if self.synth_clock:
@@ -213,6 +228,10 @@ class Player(Node):
             else:
                 self._pubs[event.message.topic].publish(event.message.data)
                 self.published += 1
+        lost = self.reader.integrity_line()
+        if lost is not None and not self._warned_lost:
+            self._warned_lost = True
+            print(f'player: warning: {self.cfg.bag}: {lost}', file=sys.stderr, flush=True)
 
     def play(self) -> int:
         """Play (and loop) until done or stopped; returns the number of messages published."""

@@ -1,3 +1,17 @@
+# Copyright 2026 AUV formation team
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
 Copy a bag into a new, complete one (e.g. a bag whose recorder was killed).
 
@@ -22,7 +36,8 @@ def rewrite_bag(src, dst, *, recover: bool = True, compression: str = 'none',
 
     Topics, QoS, attachments, metadata records, custom data and both timestamps of every
     message are carried over; a recovered source is noted in ``custom_data``
-    (``auv_bringup.recovered_from``).
+    (``auv_bringup.recovered_from``), corrupt chunks of the source that were skipped in
+    ``auv_bag.corrupt_chunks_skipped`` (:meth:`BagReader.integrity_line`).
     """
     reader = BagReader(src, recover=recover)
     with BagWriter(dst, compression=compression,
@@ -40,4 +55,7 @@ def rewrite_bag(src, dst, *, recover: bool = True, compression: str = 'none',
             writer.set_custom_data('auv_bringup.recovered_from', str(Path(src)))
         for m in reader.raw_messages():
             writer.write(m.topic, m.data, m.log_time_ns, m.publish_time_ns)
+        lost = reader.integrity_line()
+        if lost is not None:
+            writer.set_custom_data('auv_bag.corrupt_chunks_skipped', lost)
         return writer.close()

@@ -1,3 +1,17 @@
+# Copyright 2026 AUV formation team
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """``info`` (auv_bag.info): a ``ros2 bag info``-like summary of a bag, and its errors."""
 
 import os
@@ -43,7 +57,7 @@ def test_summary_has_what_ros2_bag_info_shows(bag):
     labels = [line[:19].rstrip() for line in lines if not line.startswith(' ')]
     assert labels == ['Files:', 'Bag size:', 'Storage id:', 'ROS Distro:', 'Duration:',
                       'Start:', 'End:', 'Messages:', 'Topic information:', 'Service:',
-                      'Compression:', 'Attachments:', 'Metadata:']
+                      'Compression:', 'Attachments:', 'Metadata:', 'Chunks:']
     assert lines[0] == 'Files:             run_0.mcap'
     assert 'Storage id:        mcap' in lines and 'ROS Distro:        jazzy' in lines
     assert 'Duration:          0.950000000s' in lines
@@ -53,6 +67,7 @@ def test_summary_has_what_ros2_bag_info_shows(bag):
     assert ('                   Topic: /auv0/odom | Type: nav_msgs/msg/Odometry | Count: 20 | '
             'Serialization Format: cdr') in lines
     assert 'Compression:       zstd (MCAP chunks)' in lines
+    assert lines[-1] == 'Chunks:            1, CRC checked'
     assert any(line.startswith('Attachments:       run.json (application/json, 12 B)')
                for line in lines)
     meta = next(line for line in lines if line.startswith('Metadata:'))

@@ -1,4 +1,19 @@
-"""The formation node graph for users with a full ROS 2 install (``ros2 launch``).
+# Copyright 2026 AUV formation team
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+The formation node graph for users with a full ROS 2 install (``ros2 launch``).
 
     ros2 launch auv_bringup formation.launch.py scenario:=scenario3 vehicles:=5
 
@@ -22,8 +37,8 @@ from pathlib import Path
 # (name, default, description): the launch arguments
 ARGUMENTS = (
     ('scenario', 'scenario1', 'scenario name (scenario1..3, lossy_links) or YAML path'),
-    ('vehicles', '', 'number of vehicles (default: the scenario\'s)'),
-    ('duration', '', 'sim duration in s (default: the scenario\'s)'),
+    ('vehicles', '', "number of vehicles (default: the scenario's)"),
+    ('duration', '', "sim duration in s (default: the scenario's)"),
     ('mode', 'lockstep', 'lockstep | realtime'),
     ('rtf', '1.0', 'real-time factor of the realtime mode'),
     ('record', 'true', 'record every topic to OUT/bag'),
@@ -32,7 +47,8 @@ ARGUMENTS = (
 
 
 def node_entries(values: dict) -> list[dict]:
-    """Write the run's params file and return the nodes to start (plain dicts).
+    """
+    Write the run's params file and return the nodes to start (plain dicts).
 
     ``values``: argument name -> string, as the launch context gives them.
     """

@@ -1,14 +1,27 @@
+# Copyright 2026 AUV formation team
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """Scenario sections acomms, peers, failures: defaults, one-line errors, node parameters."""
 
 import math
 
-import pytest
-
-from auv_bringup.graph_params import build_configs, node_flat_params
-from auv_bringup.scenario import ScenarioError, load_scenario, loss_free_age
 from auv_acomms import params as acomms_params
 from auv_acomms.channel import ChannelConfig
+from auv_bringup.graph_params import build_configs, node_flat_params
+from auv_bringup.scenario import load_scenario, loss_free_age, ScenarioError
 from formation_planner import params as plan_params
+import pytest
 
 
 def test_defaults_are_perfect_links_and_no_failures():

@@ -1,5 +1,20 @@
+# Copyright 2026 AUV formation team
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """ROS domain ids claimed with lock files (auv_common.core.domains), as conftest.py claims them."""
 
+import os
 import subprocess
 import sys
 
@@ -14,6 +29,16 @@ def probe(dom: int) -> str:
                           text=True, timeout=60, check=True).stdout.strip()
 
 
+def released(dom: int) -> bool:
+    """
+    Return whether ``dom`` is free or held by a process other than this one.
+
+    Other test runs on this machine claim from the same range, so a released id may be
+    taken again at once; what matters is that this process no longer holds it.
+    """
+    return probe(dom) == 'free' or os.getpid() not in domains.holder_pids(dom)
+
+
 def test_claims_are_distinct_and_exclusive_across_processes():
     a = domains.claim_domain()
     b = domains.claim_domain(start=a.id - domains.GRAPH_RANGE[0])   # starts at a's id
@@ -25,7 +50,7 @@ def test_claims_are_distinct_and_exclusive_across_processes():
     finally:
         a.release()
         b.release()
-    assert probe(a.id) == 'free'
+    assert released(a.id)
 
 
 def test_a_claim_passed_to_a_child_outlives_the_parents_fd():
@@ -38,7 +63,7 @@ def test_a_claim_passed_to_a_child_outlives_the_parents_fd():
     finally:
         child.kill()
         child.wait()
-    assert probe(claim.id) == 'free'
+    assert released(claim.id)
 
 
 def test_the_lock_files_are_the_tests():

@@ -1,3 +1,17 @@
+# Copyright 2026 AUV formation team
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
 Table 4.1 of the thesis: five Q/R weightings, one vehicle, straight target (section 4.7).
 
@@ -79,9 +93,16 @@ def test_initial_error_is_kept_to_a_minimum(scenario, seed_results):
     assert seed_results[1].first_thrust < 19.0 and seed_results[2].first_thrust < 19.0
 
 
-def test_print_table(seed_results):
+def test_readme_table_is_the_printed_table(seed_results):
+    """The README's Table 4.1 is what ``python -m auv_lq_controller.table41`` prints."""
+    from pathlib import Path
+
     from auv_lq_controller.table41 import table_lines
-    print('\n' + '\n'.join(table_lines(list(seed_results.values()))))
+    readme = Path(__file__).resolve().parents[3] / 'README.md'
+    text = readme.read_text(encoding='utf-8').splitlines()
+    lines = table_lines(list(seed_results.values()))
+    start = text.index(lines[0])
+    assert text[start:start + len(lines)] == lines
 
 
 @pytest.mark.parametrize('trial', [t[0] for t in TRIALS])

@@ -1,3 +1,17 @@
+# Copyright 2026 AUV formation team
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
 The one adapter to the project's other packages (scenarios, runner, metrics, bags).
 
@@ -262,31 +276,6 @@ def run_runner(data: dict, base: Path) -> tuple[dict, Series]:
     return json_ready(metrics), series_from_histories(result.histories)
 
 
-def _alive_from_bag(reader_path: Path, h) -> np.ndarray | None:
-    """(n, N) live set of a bag from the last ``/sim/alive`` message, or None."""
-    from auv_bag.reader import BagReader
-    reader = BagReader(reader_path)
-    try:
-        if '/sim/alive' not in reader.topics():
-            return None
-        last = None
-        for _topic, _type, _t, msg in reader.messages(topics=['/sim/alive']):
-            last = msg
-    finally:
-        reader.close()
-    if last is None:
-        return None
-    events = sorted((int(k), int(j), bool(a)) for j, k, a in json.loads(last.data)['events'])
-    dt = float(h.extra.get('dt', h.t[1] - h.t[0]))
-    steps = np.rint(np.asarray(h.t) / dt).astype(int)
-    column = {int(v): c for c, v in enumerate(h.extra.get('vehicles', range(h.n_vehicles)))}
-    alive = np.ones((len(steps), h.n_vehicles), bool)
-    for k, j, up in events:
-        if j in column:
-            alive[steps >= k, column[j]] = up
-    return alive
-
-
 def _info(loaded) -> dict:
     """Return what the evaluation reports of a loaded run (kind, scenario, notes)."""
     return {'kind': loaded.kind, 'scenario': loaded.scenario, 'config': loaded.config,
@@ -297,13 +286,10 @@ def _load_bag(bag: Path, scenario=None):
     from auv_analysis.histories import AnalyzeError
     from auv_analysis.inputs import load_bag
     try:
-        loaded = load_bag(bag, scenario=scenario)
+        loaded = load_bag(bag, scenario=scenario)      # h.alive: the bag's /sim/alive
         h, info = loaded.histories, _info(loaded)
-        alive = _alive_from_bag(bag, h)
     except (AnalyzeError, OSError, ValueError) as exc:
         raise RunLoadError(' '.join(str(exc).split())) from None
-    if alive is not None:
-        h.alive = alive
     return h, info
 
 

@@ -1,4 +1,19 @@
-"""Parameters of the formation planner node: specs and builder (pure, no ROS).
+# Copyright 2026 AUV formation team
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Parameters of the formation planner node: specs and builder (pure, no ROS).
 
 ``/auvN/formation_planner`` flat dict (:data:`SPECS`) -> :class:`PlannerConfig`
 (:func:`build`); the vehicle index is the ``index`` parameter (checked against the
@@ -19,7 +34,7 @@ from __future__ import annotations
 
 import math
 
-from auv_common.core.params_spec import INDEX_SPEC, TIME_SPECS, flat_pairs
+from auv_common.core.params_spec import flat_pairs, INDEX_SPEC, TIME_SPECS
 from auv_common.core.params_spec import ParamSpec, validate_flat
 
 SPECS = [
@@ -81,12 +96,14 @@ SPECS = [
 
 
 def build(flat: dict, source: str = 'formation_planner'):
-    """Flat dict -> :class:`~formation_planner.planner.PlannerConfig` (validated).
+    """
+    Flat dict -> :class:`~formation_planner.planner.PlannerConfig` (validated).
 
     Raises
     ------
     ValueError
         One line naming the parameter.
+
     """
     from formation_planner.estimator import EstimatorConfig
     from formation_planner.formation import Formation

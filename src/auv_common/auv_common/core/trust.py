@@ -1,4 +1,19 @@
-"""Who may publish a node's inputs: the per-publisher verdict of every checked input (pure).
+# Copyright 2026 AUV formation team
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Who may publish a node's inputs: the per-publisher verdict of every checked input (pure).
 
 Every lockstep input of a graph node (and ``/clock``, ``/sim/alive``) is published by one
 node of the graph, named in the topic table (:func:`auv_common.core.topics.producers`).
@@ -48,7 +63,8 @@ class Verdict:
 
 
 class PublisherCheck:
-    """The publishers of one input topic and the verdict on each (decided once per GID).
+    """
+    The publishers of one input topic and the verdict on each (decided once per GID).
 
     Parameters
     ----------
@@ -63,6 +79,7 @@ class PublisherCheck:
         False for a producer that is never restarted (any second GID is a duplicate).
     unknown_timeout : float
         Wall seconds a GID may stay without a node name before it counts as foreign.
+
     """
 
     def __init__(self, topic: str, producers, trusted=(), restartable: bool = True,

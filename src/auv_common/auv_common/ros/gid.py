@@ -1,4 +1,19 @@
-"""Raw subscriptions that say which publisher sent each message (its GID), for rclpy 7.1.
+# Copyright 2026 AUV formation team
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Raw subscriptions that say which publisher sent each message (its GID), for rclpy 7.1.
 
 rclpy's ``take_message`` reads ``rmw_message_info_t`` but returns only its timestamps and
 sequence numbers: the publisher's GID (``publisher_gid``) is dropped, and rclpy 7.1 has no
@@ -111,7 +126,8 @@ def endpoint_gid(info) -> bytes:
 
 
 class _Done:
-    """The result of ``execute``: the callback has already run.
+    """
+    The result of ``execute``: the callback has already run.
 
     The Python executors ``await`` it (done at once); the ``EventsExecutor`` of rclpy 7.1
     wraps it in a ``Task`` and calls it (a no-op).
@@ -130,7 +146,8 @@ _DONE = _Done()
 
 
 class GidSubscription(Waitable):
-    """A raw subscription whose ``callback(data: bytes, gid: bytes)`` gets the publisher GID.
+    """
+    A raw subscription whose ``callback(data: bytes, gid: bytes)`` gets the publisher GID.
 
     ``topic_name``, ``get_publisher_count()`` and ``destroy()`` as on a rclpy Subscription.
     """
