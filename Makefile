@@ -51,7 +51,7 @@ run: $(BUILD_STAMP)
 # A batch sweep of seeded runs (README "Sweeps"), e.g.
 #   make sweep ARGS='src/auv_sweep/config/sweeps/loss_latency.yaml --out runs/sweeps/loss_latency --workers 2'
 sweep: $(BUILD_STAMP)
-	$(ENV) && auv_sweep $(ARGS)
+	$(ENV) && auv sweep $(ARGS)
 
 # The whole test suite: unit tests of the pure core and the real-process node tests.
 test: $(BUILD_STAMP)

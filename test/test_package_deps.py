@@ -82,6 +82,7 @@ RUNTIME_ONLY = {
     ('auv_cli', 'auv_bag'): 'auv bag ... imports it by name (importlib)',
     ('auv_cli', 'auv_analysis'): 'auv analyze imports it by name (importlib)',
     ('auv_cli', 'auv_bringup'): 'auv run-scenario ... import it by name (importlib)',
+    ('auv_cli', 'auv_sweep'): 'auv sweep and auv evaluate import it by name (importlib)',
     **{('auv_sweep', p): 'its sources enter every case key (backends.CODE_PACKAGES)'
        for p in ('auv_dynamics_sim', 'auv_lq_controller', 'formation_planner', 'target_sim')},
 }

@@ -11,6 +11,7 @@
   <exec_depend>auv_bag</exec_depend>
   <exec_depend>auv_analysis</exec_depend>
   <exec_depend>auv_bringup</exec_depend>
+  <exec_depend>auv_sweep</exec_depend>
 
   <test_depend>ament_flake8</test_depend>
   <test_depend>ament_pep257</test_depend>

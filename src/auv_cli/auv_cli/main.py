@@ -25,6 +25,8 @@ Usage::
     auv run-scenario [SCENARIO] [opts]    the monolithic reference runner (no ROS)
     auv make-params SCENARIO --out DIR    params.yaml, nodes.txt and run.json of a run
     auv bench [options]                   node graph against runner speed
+    auv sweep SPEC --out DIR [options]    a batch sweep of seeded runs (auv_sweep)
+    auv evaluate RUN --conditions FILE    mission conditions on a run or a bag
 
 Each subcommand runs the ``main`` of its package's module with the rest of the command line
 (``auv bag play --help`` shows the player's options); the same programs are installed as
@@ -50,6 +52,8 @@ COMMANDS = {
     ('run-scenario',): ('auv_bringup.runner', 'the monolithic reference runner (no ROS)'),
     ('make-params',): ('auv_bringup.graph_params', 'params.yaml, nodes.txt and run.json of a run'),
     ('bench',): ('auv_bringup.bench', 'speed of the node graph against the runner'),
+    ('sweep',): ('auv_sweep.cli', 'a batch sweep of seeded runs (Dask)'),
+    ('evaluate',): ('auv_sweep.evaluate', 'mission conditions on a run or a bag'),
 }
 
 

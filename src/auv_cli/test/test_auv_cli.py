@@ -77,7 +77,8 @@ def test_subcommands_run_the_packages_programs(tmp_path):
 
 
 @pytest.mark.parametrize('args', [['bag', 'info', '--help'], ['analyze', '--help'],
-                                  ['bench', '--help'], ['make-params', '--help']])
+                                  ['bench', '--help'], ['make-params', '--help'],
+                                  ['sweep', '--help'], ['evaluate', '--help']])
 def test_help_of_each_command(args):
     p = _auv(*args)
     assert p.returncode == 0 and p.stdout.startswith('usage: '), p.stderr
