@@ -106,3 +106,14 @@ def test_the_check_itself(tmp_path, text, found):
         assert problem is None
     else:
         assert problem is not None and found in problem
+
+
+def test_the_project_cites_only_its_own_files():
+    """The README, docs and sources name no file outside the repository (a design brief)."""
+    texts = [WS / 'README.md', *sorted((WS / 'docs').glob('*.md')), *_python_files(WS)]
+    outside = ('DESIGN' + '.md', '../' + 'shared')       # split: this file is scanned too
+    bad = [f'{p.relative_to(WS)}:{i}: {line.strip()[:80]}'
+           for p in texts
+           for i, line in enumerate(p.read_text(encoding='utf-8').splitlines(), start=1)
+           if any(name in line for name in outside)]
+    assert bad == []
