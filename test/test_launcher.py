@@ -184,7 +184,7 @@ def test_layouts_record_the_same_payloads(tmp_path):
         assert f'{layout} layout' in proc.stdout_text()
         counts[layout] = len(_pids(out))
         bags[layout] = _payloads(out / 'bag', 2)
-    assert counts == {'process': 9, 'vehicle': 5, 'single': 2}
+    assert counts == {'process': 10, 'vehicle': 6, 'single': 2}
     ref = bags['process']
     assert all(len(v) == 100 for v in ref.values()), {k: len(v) for k, v in ref.items()}
     for layout in ('vehicle', 'single'):
@@ -194,6 +194,7 @@ def test_layouts_record_the_same_payloads(tmp_path):
     starts = [e['argv'] for e in _standin_log(tmp_path) if 'argv' in e]
     assert sorted(a[1:3] for a in starts) == sorted(
         [['auv_common', 'graph_container']] * 2 + [['target_sim', 'target_sim'],
+                                                   ['auv_acomms', 'acoustic_channel'],
                                                    ['auv_bag', 'record'],
                                                    ['auv_dynamics_sim', 'sim_clock']])
     cont = [a for a in starts if a[2] == 'graph_container']

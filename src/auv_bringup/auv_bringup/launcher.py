@@ -246,7 +246,8 @@ class Launcher:
                  f'{last_line(err) or "no answer"}')
             return []
         ours = {f for s in self.specs for f in s.fqns} | {'/sim_clock'}
-        return [n for n in seen if n in ours]
+        # the clock first: it is what makes a domain a running graph's
+        return sorted((n for n in seen if n in ours), key=lambda n: (n != '/sim_clock', n))
 
     def _load_scenario(self) -> None:
         from auv_bringup.graph_params import build_configs, graph_nodes
