@@ -160,12 +160,14 @@ def _lost_vehicle_run(tmp_path, victim):
         for i in survivors:
             assert g.probe.odom[i][-1][0] == g.n_steps - 1
         # the victim ran up to the kill and stopped: its last odometry is no earlier than
-        # the kill request and no later than the step the clock declared it down from.  (How
-        # far past T_KILL the graph got before SIGKILL landed depends on machine load.)
+        # the step before the kill request (the kill goes out when the probe sees /clock
+        # t_k, which the dynamics answer with x_k a moment later) and no later than the step
+        # the clock declared it down from.  (How far past T_KILL the graph got before
+        # SIGKILL landed depends on machine load.)
         k_dead = g.probe.odom[victim][-1][0]
         m = re.search(rf'auv{victim} is DOWN from step (\d+)', out)
         k_down = int(m.group(1))
-        assert round(T_KILL / g.dt) <= k_dead <= k_down, (k_dead, k_down)
+        assert round(T_KILL / g.dt) - 1 <= k_dead <= k_down, (k_dead, k_down)
         lead, wing = survivors
         e_range, e_spacing = _end_errors(g, lead, wing)
         # the planner events of the survivors: the victim lost, auv1 leads (lead loss)
