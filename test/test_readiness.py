@@ -115,3 +115,89 @@ def test_subscriber_matched_just_after_a_publish_gets_it_again(ctx):
     _spin_until(c, nodes, lambda: got, timeout=5.0 + LATE_REPUBLISH_S)
     assert got == ['step 0']
     assert time.monotonic() - t0 >= LATE_REPUBLISH_S * 0.9
+
+
+def test_local_bus_hands_inputs_over_in_process_and_keeps_dds_for_the_rest(ctx):
+    """In a container the planner's reference reaches the controller without a DDS reader."""
+    from nav_msgs.msg import Odometry
+    from rosgraph_msgs.msg import Clock
+    from auv_common.core.codecs import encode_clock
+    from auv_common.ros.graph_node import LATCHED_QOS, LOCKSTEP_PUB_QOS, LOCKSTEP_QOS
+    from auv_common.ros.local_bus import close_bus, LocalSubscription, open_bus
+    c, nodes = ctx
+    bus = open_bus(['/auv0/formation_planner', '/auv0/lq_controller'])
+    try:
+        planner = _graph_node(c, 'formation_planner', '/auv0')
+        ctl = _graph_node(c, 'lq_controller', '/auv0')
+        nodes += [planner, ctl]
+        pub = planner.create_publisher(Odometry, 'reference', LOCKSTEP_PUB_QOS)
+        planner.expect(pub, consumers=['/auv0/lq_controller'])
+        got, dds_got = [], []
+        sub = ctl.subscribe_input(Odometry, 'reference', got.append)
+        ctl.expect(sub, 1)
+        # not local: a latched input, and /clock (its producer is in no node of this process)
+        latched = ctl.subscribe_input(Odometry, 'reference', lambda m: None, LATCHED_QOS)
+        clock = ctl.subscribe_input(Clock, '/clock', lambda m: None)
+        assert isinstance(sub, LocalSubscription)
+        assert not isinstance(latched, LocalSubscription)
+        assert not isinstance(clock, LocalSubscription)
+        probe = _plain(c, 'probe')
+        nodes.append(probe)
+        probe.create_subscription(Odometry, '/auv0/reference', dds_got.append, LOCKSTEP_QOS,
+                                  raw=True)
+        # the controller's only DDS reader of the topic is the latched one
+        _spin_until(c, nodes, lambda: len(
+            planner.get_subscriptions_info_by_topic('/auv0/reference')) >= 2)
+        readers = {(i.node_name, i.qos_profile.durability.name) for i in
+                   planner.get_subscriptions_info_by_topic('/auv0/reference')}
+        assert readers == {('lq_controller', 'TRANSIENT_LOCAL'), ('probe', 'VOLATILE')}
+        assert sub.get_publisher_count() == 1 and ctl.unmatched() == []
+        # ready with the probe matched: the in-process reader counts as the consumer's
+        _spin_until(c, nodes, lambda: pub.get_subscription_count() >= 1)
+        assert planner.unmatched() == []
+        data = encode_clock(50_000_000)     # any bytes: the bus does not look inside
+        from rclpy.executors import SingleThreadedExecutor
+        ex = SingleThreadedExecutor(context=c)
+        for n in nodes:
+            ex.add_node(n)
+        try:
+            for _ in range(3):
+                pub.publish(data)
+            assert got == []                # queued: delivered by a task of the executor
+            deadline = time.monotonic() + 10.0
+            while not (len(got) == 3 and len(dds_got) == 3):
+                assert time.monotonic() < deadline, (len(got), len(dds_got))
+                ex.spin_once(timeout_sec=0.02)
+            assert got == [data] * 3 and dds_got == [data] * 3
+            assert bus.delivered == 3
+            ctl.halted = True               # a halted node takes nothing more
+            pub.publish(data)
+            while not (len(dds_got) == 4 and bus.delivered == 4):
+                assert time.monotonic() < deadline, (bus.delivered, len(dds_got))
+                ex.spin_once(timeout_sec=0.02)
+            assert len(got) == 3
+        finally:
+            for n in nodes:
+                ex.remove_node(n)
+    finally:
+        close_bus()
+
+
+def test_local_bus_off_and_trusted_tools_keep_dds(ctx, monkeypatch):
+    from nav_msgs.msg import Odometry
+    from auv_common.ros.local_bus import close_bus, current_bus, open_bus
+    from auv_common.ros.gid import GidSubscription
+    c, nodes = ctx
+    monkeypatch.setenv('AUV_LOCAL_DELIVERY', '0')
+    assert open_bus(['/auv0/formation_planner', '/auv0/lq_controller']) is None
+    assert current_bus() is None
+    monkeypatch.delenv('AUV_LOCAL_DELIVERY')
+    open_bus(['/auv0/formation_planner', '/auv0/lq_controller'])
+    try:
+        planner = _graph_node(c, 'formation_planner', '/auv0')
+        nodes.append(planner)
+        # the planner reading its own topic back: DDS (who else writes it must show)
+        own = planner.subscribe_input(Odometry, 'reference', lambda m: None)
+        assert isinstance(own, GidSubscription)
+    finally:
+        close_bus()

@@ -160,3 +160,40 @@ def test_decoding_accepts_bytes_bytearray_memoryview_and_trailing_padding():
     data = A.encode_packet(p)
     for buf in (data, bytearray(data), memoryview(data), data + b'\x00' * 7):
         assert A.decode_packet(buf) == as_received(p)
+
+
+def test_one_unpack_path_reads_what_the_field_by_field_path_reads():
+    """A 'map' packet 8-aligned is read with one struct; any other layout field by field."""
+    rng = random.Random(7)
+    for _ in range(200):
+        p = random_packet(rng)
+        fast = A.encode_packet(p)                       # 'map': the one-unpack path
+        slow = A.encode_packet(p, frame_id='world')     # another frame: field by field
+        assert fast[12:20] == A._MAP_FRAME
+        assert A.decode_packet(fast) == A.decode_packet(slow) == as_received(p)
+    # in a delivery whose frame ids put the packets off the 8-byte grid
+    d = random_delivery(rng, 5)
+    for frame, packet_frame in (('map', 'map'), ('m', 'map'), ('map', 'mapx'), ('', '')):
+        data = A.encode_delivery(d.stamp_ns, d.receiver, d.packets, frame_id=frame,
+                                 packet_frame_id=packet_frame)
+        assert A.decode_delivery(data) == delivery_as_received(d), (frame, packet_frame)
+
+
+def test_delivery_parts_keep_the_graph_packets_serialized():
+    rng = random.Random(8)
+    d = random_delivery(rng, 4)
+    stamp, receiver, parts = A.delivery_parts(A.encode_delivery(d.stamp_ns, d.receiver,
+                                                                d.packets))
+    assert (stamp, receiver) == (d.stamp_ns, d.receiver)
+    assert all(type(x) is bytes and len(x) == 360 for x in parts)
+    assert tuple(A.map_packet(x) for x in parts) == delivery_as_received(d).packets
+    # the bytes are the packet's own serialization (a receiver may key a cache on them)
+    assert [A.ENCAPSULATION + x for x in parts] == [A.encode_packet(p) for p in d.packets]
+    for frame, packet_frame in (('map', 'world'), ('m', 'map')):   # not one struct's layout
+        _s, _r, parts = A.delivery_parts(A.encode_delivery(0, 1, d.packets, frame_id=frame,
+                                                           packet_frame_id=packet_frame))
+        assert isinstance(parts[0], A.Packet)
+        assert tuple(x if isinstance(x, A.Packet) else A.map_packet(x) for x in parts) == \
+            delivery_as_received(d).packets
+    with pytest.raises(CdrError):
+        A.delivery_parts(A.encode_delivery(0, 1, d.packets)[:-8])

@@ -16,10 +16,12 @@
 
 import json
 import math
+from types import SimpleNamespace
 
 from auv_common.core import codecs as C
 from auv_common.core import lockstep as L
 from auv_common.core.barrier import Barrier
+import numpy as np
 import pytest
 
 DT_NS = 50_000_000
@@ -37,6 +39,21 @@ def test_bad_numbers_names_the_first_defect():
     assert L.bad_numbers([[-math.inf]]) == 'inf'
     assert L.bad_numbers((0.0, 1e12)) == 'huge'
     assert L.bad_numbers([]) is None
+
+
+@pytest.mark.parametrize('value, reason', [
+    ((1.0, None, 'x', 2.0), None),                  # strings and None are skipped
+    ((1.0, None, math.nan), 'nan'),                 # a mixed sequence: one at a time
+    ((math.inf, math.nan), 'nan'),                  # a flat run names nan first
+    ((math.inf, 2e7), 'inf'), ((-2e7, 1.0), 'huge'),
+    (np.array([1.0, np.inf]), 'inf'), (np.array([[np.nan]]), 'nan'),
+    (np.array([1, 2 ** 40]), 'huge'), (np.array([True, False]), None),
+    (np.array(['a', 'b']), None), (np.array([1.0, 1e8], dtype=np.float32), 'huge'),
+    ([np.zeros(3), (3.0, -1e8)], 'huge'), ((True, 2), None), ((1.0, [math.inf, 2.0]), 'inf'),
+    (SimpleNamespace(a=1.0, b=SimpleNamespace(c=(0.0, math.nan))), 'nan'),
+])
+def test_bad_numbers_wherever_the_numbers_are(value, reason):
+    assert L.bad_numbers(value) == reason
 
 
 def test_frame_id_of_serialized_messages():

@@ -43,7 +43,7 @@ from __future__ import annotations
 from auv_common.core import acoustic as A
 from auv_common.core.codecs import (contacts_poses, OdomCodec, PoseArrayCodec,  # noqa: F401
                                     raw_contacts, wire_state)
-from auv_common.core.lockstep import RejectInput
+from auv_common.core.lockstep import bad_numbers, RejectInput
 from formation_planner.estimator import TargetEstimate
 from formation_planner.modes import MODES, SEARCH, TRACK
 from formation_planner.planner import PeerMessage
@@ -132,6 +132,27 @@ class PacketCodec:
                         _target_fields(msg.target, self.stamps))
 
 
+# (dt ns, packet bytes) -> (sender, PeerMessage or None, reason or None): what a packet
+# decodes to does not depend on who hears it, so the planners of one process (the single
+# layout: every receiver gets the same packet) decode each packet once.  PeerMessages are
+# immutable.  Emptied when full (the packets of a step are heard within a few steps).
+_PEERS: dict = {}
+PEER_CACHE_SIZE = 4096
+
+
+def _peer_of(codec: PacketCodec, p: A.Packet, covariance_defect) -> tuple:
+    """``(sender, PeerMessage, None)`` or ``(sender, None, reason)`` of one packet."""
+    if p.mode not in _CODE_MODES:
+        return p.sender, None, 'malformed'
+    m = codec.peer(p)
+    bad = bad_numbers(peer_numbers(m))
+    if bad:
+        return p.sender, None, bad
+    est = m.target
+    defect = None if est is None or est.cov is None else covariance_defect(est.cov)
+    return (p.sender, None, defect) if defect else (p.sender, m, None)
+
+
 def delivery_peers(codec: PacketCodec, index: int, n_vehicles: int, buf: bytes,
                    covariance_defect) -> list:
     """
@@ -139,23 +160,47 @@ def delivery_peers(codec: PacketCodec, index: int, n_vehicles: int, buf: bytes,
 
     Raises :class:`~auv_common.core.lockstep.RejectInput` for a delivery to another
     receiver (``receiver``), a packet of the receiver itself or of no vehicle (``sender``),
-    an unknown mode code (``malformed``) or an unusable covariance (its defect).
+    an unknown mode code (``malformed``), a NaN, infinite or absurd number in what a
+    packet carries (``nan``, ``inf``, ``huge``: :func:`peer_numbers`, the screen a node
+    gives its inputs, one flat check per packet) or an unusable covariance (its defect).
     """
-    d = A.decode_delivery(buf)
-    if d.receiver != index:
+    _stamp, receiver, parts = A.delivery_parts(buf)
+    if receiver != index:
         raise RejectInput('receiver')
     out = []
-    for p in d.packets:
-        if p.sender == index or p.sender >= n_vehicles:
+    for part in parts:
+        if type(part) is bytes:
+            key = (codec.stamps.dt_ns, part)
+            got = _PEERS.get(key)
+            if got is None:
+                got = _peer_of(codec, A.map_packet(part), covariance_defect)
+                if len(_PEERS) >= PEER_CACHE_SIZE:
+                    _PEERS.clear()
+                _PEERS[key] = got
+        else:
+            got = _peer_of(codec, part, covariance_defect)
+        sender, m, reason = got
+        if sender == index or sender >= n_vehicles:
             raise RejectInput('sender')
-        if p.mode not in _CODE_MODES:
-            raise RejectInput('malformed')
-        m = codec.peer(p)
-        est = m.target
-        defect = None if est is None or est.cov is None else covariance_defect(est.cov)
-        if defect:
-            raise RejectInput(defect)
-        out.append((p.sender, m))
+        if reason:
+            raise RejectInput(reason)
+        out.append((sender, m))
+    return out
+
+
+def peer_numbers(m: PeerMessage) -> tuple:
+    """Every number a :class:`PeerMessage` holds, flat (what ``bad_numbers`` would walk)."""
+    out = (m.index, m.stamp, *m.state.tolist())
+    t = m.target
+    if t is None:
+        return out
+    out += (t.stamp, t.x, t.y)
+    if t.heading is not None:
+        out += (t.heading,)
+    if t.speed is not None:
+        out += (t.speed,)
+    if t.cov is not None:
+        out += tuple(t.cov.ravel().tolist())
     return out
 
 

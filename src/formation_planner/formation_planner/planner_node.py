@@ -62,6 +62,11 @@ from std_msgs.msg import String
 from visualization_msgs.msg import MarkerArray
 
 
+def _checked_by_decoder(_buf: bytes) -> tuple:
+    """No numbers left to screen: :func:`delivery_peers` checks each packet's itself."""
+    return ()
+
+
 class PlannerNode(GraphNode):
     """``formation_planner``: own odometry, contacts and the acoustic packets -> reference."""
 
@@ -148,7 +153,8 @@ class PlannerNode(GraphNode):
 
     def on_delivery(self, msg: bytes) -> None:
         k_min = max(self.k_delivery + 1, 0) if self.realtime else self.k_next
-        k, v = self.screen(self.t_delivery, msg, self._decode_delivery, k_min, frame='map')
+        k, v = self.screen(self.t_delivery, msg, self._decode_delivery, k_min, frame='map',
+                           numbers=_checked_by_decoder)
         if k is None:
             return
         if self.realtime:

@@ -204,11 +204,38 @@ def write_packet(w: Writer, p: Packet, frame_id: str = 'map') -> None:
         c is not None) + (_ZERO16 if c is None else c))
 
 
+# A packet with header.frame_id 'map' that starts 8-aligned (every packet of a delivery
+# the graph sends, see splice_delivery): one struct for all of it, the header included.
+_MAP_FRAME = struct.pack('<I', 4) + b'map\0'
+_MAP_PACKET = struct.Struct('<iI8s' + _BODY.structs[0].format.lstrip('<'))
+_HEAD_SIZE = len(ENCAPSULATION)
+
+
+def _map_packet_at(r: Reader) -> bool:
+    """Tell whether a 'map' packet starts 8-aligned at the reader's offset (one unpack)."""
+    pos, buf = r.pos, r.buf
+    return ((pos - _HEAD_SIZE) & 7 == 0 and len(buf) - pos >= _MAP_PACKET.size
+            and buf[pos + 8:pos + 16] == _MAP_FRAME)
+
+
+def map_packet(raw: bytes) -> Packet:
+    """Decode the bytes of a 'map' packet that :func:`delivery_parts` left serialized."""
+    v = _MAP_PACKET.unpack(raw)
+    return _packet(v[0] * NS_PER_S + v[1], v[3:])
+
+
 def read_packet(r: Reader) -> Packet:
     """Read one AcousticPacket at the reader's offset."""
+    if _map_packet_at(r):                         # the usual case: one unpack
+        pos = r.pos
+        r.pos = pos + _MAP_PACKET.size
+        return map_packet(r.buf[pos:r.pos])
     stamp = _read_stamp(r)
     r.string()                                    # header.frame_id
-    d = r.record(_BODY)
+    return _packet(stamp, r.record(_BODY))
+
+
+def _packet(stamp: int, d: tuple) -> Packet:
     target = None
     if d[20]:
         target = TargetFields(d[21] * NS_PER_S + d[22], d[23], d[24],
@@ -307,6 +334,33 @@ def _read_delivery(r: Reader) -> Delivery:
     receiver = r.u16()
     n = r.sequence(MIN_PACKET_SIZE)
     return Delivery(stamp, receiver, tuple(read_packet(r) for _ in range(n)))
+
+
+def _read_delivery_parts(r: Reader) -> tuple:
+    stamp = _read_stamp(r)
+    r.string()                                    # header.frame_id
+    receiver = r.u16()
+    n = r.sequence(MIN_PACKET_SIZE)
+    parts = []
+    for _ in range(n):
+        if _map_packet_at(r):
+            pos = r.pos
+            r.pos = pos + _MAP_PACKET.size
+            parts.append(bytes(r.buf[pos:r.pos]))
+        else:
+            parts.append(read_packet(r))
+    return stamp, receiver, parts
+
+
+def delivery_parts(buf) -> tuple:
+    """
+    Split an AcousticDelivery: ``(stamp_ns, receiver, parts)`` (:class:`CdrError` if malformed).
+
+    A part is the serialized bytes of a 'map' packet that starts 8-aligned (every packet
+    the graph sends; :func:`map_packet` decodes it, and a receiver may cache what it
+    decodes by those bytes), else the decoded :class:`Packet`.
+    """
+    return Reader(buf).checked(_read_delivery_parts, 'auv_interfaces/msg/AcousticDelivery')
 
 
 def decode_delivery(buf) -> Delivery:

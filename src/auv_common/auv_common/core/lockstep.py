@@ -37,6 +37,7 @@ import struct
 from typing import Any, Callable, Iterable
 
 from auv_common.core.codecs import raw_step
+import numpy as np
 
 __all__ = ['REJECTED', 'RejectInput', 'covariance_defect', 'MAX_ABS', 'FUTURE_STEPS', 'Screened',
            'screen_message', 'bad_numbers', 'raw_frame_id', 'StepInbox', 'parse_alive',
@@ -44,6 +45,7 @@ __all__ = ['REJECTED', 'RejectInput', 'covariance_defect', 'MAX_ABS', 'FUTURE_ST
 
 FUTURE_STEPS = 100_000          # lockstep: an input stamped further ahead is rejected
 MAX_ABS = 1e7                   # |value| above this in an input field: rejected ('huge')
+_isnan = math.isnan
 
 
 class _Rejected:
@@ -96,20 +98,58 @@ def raw_frame_id(buf: bytes) -> str:
     return bytes(buf[16:16 + n - 1]).decode()
 
 
+def _bad_flat(values) -> str | None:
+    """:func:`bad_numbers` of a flat sequence of numbers (C loops; TypeError otherwise)."""
+    if any(map(_isnan, values)):
+        return 'nan'
+    m = max(map(abs, values), default=0.0)
+    if m > MAX_ABS:
+        return 'inf' if m == math.inf else 'huge'
+    return None
+
+
+def _bad_array(a: np.ndarray) -> str | None:
+    if a.dtype.kind == 'f':
+        if np.isnan(a).any():
+            return 'nan'
+        if a.size and np.abs(a).max() > MAX_ABS:
+            return 'inf' if np.isinf(a).any() else 'huge'
+        return None
+    if a.dtype.kind in 'iub':
+        return 'huge' if a.size and np.abs(a).max() > MAX_ABS else None
+    return bad_numbers(a.tolist())
+
+
 def bad_numbers(values) -> str | None:
-    """'nan', 'inf', 'huge' (|x| > MAX_ABS) for the first bad float of a (nested) sequence."""
+    """
+    'nan', 'inf', 'huge' (|x| > MAX_ABS) for a bad number of a (nested) structure, else None.
+
+    Numbers (int, float, numpy arrays) are checked wherever they are: in sequences, in
+    objects' attributes (dataclasses); strings and None are skipped.  When a flat
+    sequence holds more than one defect, 'nan' is named first, then 'inf', then 'huge'.
+    """
     stack = [values]
     while stack:
         v = stack.pop()
         if isinstance(v, (float, int)):
             if v != v:
                 return 'nan'
-            if math.isinf(v):
-                return 'inf'
             if abs(v) > MAX_ABS:
-                return 'huge'
+                return 'inf' if math.isinf(v) else 'huge'
         elif v is None or isinstance(v, str):
             continue
+        elif isinstance(v, np.ndarray):
+            reason = _bad_array(v)
+            if reason:
+                return reason
+        elif isinstance(v, (tuple, list)):
+            try:
+                reason = _bad_flat(v)   # the usual case: a flat tuple of floats
+            except TypeError:           # nested, strings, None ...: one element at a time
+                stack.extend(v)
+                continue
+            if reason:
+                return reason
         else:
             try:
                 stack.extend(v)

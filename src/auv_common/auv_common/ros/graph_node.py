@@ -59,6 +59,7 @@ from auv_common.core.lockstep import (alive_at, FUTURE_STEPS, parse_alive,  # no
 from auv_common.core.params_spec import ParamSpec
 from auv_common.core.trust import FOREIGN, PENDING, PublisherCheck, TRUSTED
 from auv_common.ros.gid import endpoint_gid, GidSubscription
+from auv_common.ros.local_bus import current_bus, LocalPublisher, LocalSubscription
 from auv_common.ros.params import declare_specs, fatal_line, ParamError, source_of
 from auv_common.ros.qos import (DIAG_QOS, LATCHED_QOS, LOCKSTEP_PUB_QOS,  # noqa: F401
                                 LOCKSTEP_QOS, READY_READER_QOS)
@@ -157,6 +158,7 @@ class GraphNode(Node):
         self._republish: list = []      # [publisher, last bytes, subscription count]
         self._republish_timer = None
         self._checked: list = []        # [(GidSubscription, PublisherCheck)]
+        self._local_subs: list = []     # inputs served in-process (a container's LocalBus)
         self._pending: dict = {}        # (topic, gid) -> (check, callback, [bytes])
         self._pending_timer = None
         self._warned_gids: set = set()
@@ -212,10 +214,15 @@ class GraphNode(Node):
                 continue
             have = ep.get_subscription_count()
             unseen, foreign = [], 0
+            local = self._local_readers(ep)
+            if local:                   # readers in this process take it without DDS
+                want = max(want - len(local), 0)
+                if want == 0:
+                    continue
             if consumers:
                 info = self.get_subscriptions_info_by_topic(ep.topic_name)
                 names = [_fqn(i.node_namespace, i.node_name) for i in info]
-                unseen = [c for c in consumers if c not in names]
+                unseen = [c for c in consumers if c not in names and c not in local]
                 # readers outside the graph are matched on top of the consumers' (a
                 # transient-local one cannot match a volatile writer: not waited for)
                 foreign = sum(1 for i, n in zip(info, names) if n not in consumers and
@@ -224,6 +231,29 @@ class GraphNode(Node):
                 text = f'{label} ({have}/{want + foreign} subscribers'
                 out.append(text + (f'; not yet seen: {", ".join(unseen)})' if unseen else ')'))
         return out
+
+    @staticmethod
+    def _local_readers(pub) -> list[str]:
+        """Return the nodes (fqns, one per subscription) that read ``pub`` in-process."""
+        bus = getattr(pub, '_bus', None)
+        if bus is None:
+            return []
+        return [s.node_fqn for s in bus.subs.get(pub.topic_name, ())]
+
+    def create_publisher(self, msg_type, topic, qos_profile, **kwargs):
+        """
+        ``Node.create_publisher``; in a container, a :class:`LocalPublisher`.
+
+        Its messages also go to the inputs of this process's nodes that are served
+        in-process (:mod:`auv_common.ros.local_bus`).
+        """
+        bus = current_bus()
+        if bus is None or 'publisher_class' in kwargs:
+            return super().create_publisher(msg_type, topic, qos_profile, **kwargs)
+        pub = super().create_publisher(msg_type, topic, qos_profile,
+                                       publisher_class=LocalPublisher, **kwargs)
+        pub.attach(bus, self)
+        return pub
 
     def announce_when_ready(self) -> None:
         """Start polling the endpoint matches; publish on /sim/ready when complete."""
@@ -349,11 +379,12 @@ class GraphNode(Node):
 
     def alive_at(self, j: int, k: int) -> bool:
         """Tell whether vehicle j is part of the run at step k (its step-k outputs count)."""
-        return alive_at(self.alive_hist, j, k)
+        hist = self.alive_hist
+        return alive_at(hist, j, k) if hist else True
 
     # ---- who publishes the inputs ------------------------------------------------------------
     def subscribe_input(self, msg_type, topic: str, callback: Callable[[bytes], None],
-                        qos=LOCKSTEP_QOS) -> GidSubscription:
+                        qos=LOCKSTEP_QOS) -> GidSubscription | LocalSubscription:
         """
         Subscribe ``callback`` to the messages of ``topic``'s producer only (raw CDR).
 
@@ -366,6 +397,16 @@ class GraphNode(Node):
         if not producers:
             raise ValueError(f'{self.fqn}: subscribe_input({name!r}): the topic table names '
                              f'no producer for it (auv_common.core.topics)')
+        bus = current_bus()
+        if (bus is not None and qos is LOCKSTEP_QOS and bus.serves(producers, self.fqn)
+                and not self.flat.get('trusted_publishers')):   # a tool may write it: DDS
+            def on_local(data: bytes) -> None:
+                if not self.halted:
+                    callback(data)
+
+            sub = bus.subscribe(name, self.fqn, on_local)
+            self._local_subs.append(sub)
+            return sub
         check = PublisherCheck(name, producers, self.flat.get('trusted_publishers') or (),
                                restartable=not set(producers) & set(T.SINGLETON_PRODUCERS))
         fast = check.fast
@@ -467,6 +508,9 @@ class GraphNode(Node):
         for sub, _check in getattr(self, '_checked', ()):  # none: a bad parameter stopped it
             sub.destroy()
         self._checked = []
+        for sub in getattr(self, '_local_subs', ()):
+            sub.destroy()
+        self._local_subs = []
         super().destroy_node()
 
     # ---- late subscribers (a restarted node) -----------------------------------------------

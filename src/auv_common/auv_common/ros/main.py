@@ -17,7 +17,8 @@ Running graph nodes: the executor, ``main`` of one node, all nodes in one proces
 
 * Executor: the experimental C++ ``EventsExecutor`` of rclpy (about twice the message rate
   of the Python ``SingleThreadedExecutor`` here), single-threaded, spun with
-  ``spin_once`` (its ``spin()`` does not serve timers in this Jazzy wheel).  Set
+  ``spin_until_future_complete`` on the nodes' ``done`` futures (its ``spin()`` does not
+  serve timers in this Jazzy wheel; it does not support guard conditions either).  Set
   ``AUV_EXECUTOR=single`` for the classic executor.
 * Shutdown: rclpy's own signal handler shuts the context down from another thread while
   a timer may still run on this one (a publisher call then raises ``RCLError: ...
@@ -27,7 +28,8 @@ Running graph nodes: the executor, ``main`` of one node, all nodes in one proces
 * All in one process (like a component container): :func:`container_main` creates every
   node of a ``nodes.txt`` in one process on one executor.  The node classes come from the
   ``auv_common.components`` entry points each package declares (exe name ->
-  ``module:Class``), so this package names no other package.
+  ``module:Class``), so this package names no other package.  Its nodes hand each other
+  their lockstep inputs in-process (:mod:`auv_common.ros.local_bus`).
 """
 
 from __future__ import annotations
@@ -37,16 +39,19 @@ import signal
 import sys
 from typing import Callable, Iterable, Sequence
 
+from auv_common.ros.local_bus import close_bus, open_bus
 from auv_common.ros.params import fatal_line, ParamError
 import rclpy
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.signals import SignalHandlerOptions
+from rclpy.task import Future
 
 __all__ = ['make_executor', 'spin_nodes', 'main_for', 'container_main', 'components',
            'read_nodes_file', 'init_without_signal_handlers']
 
 COMPONENT_GROUP = 'auv_common.components'
 _STOP: list[int] = []
+SPIN_SLICE_S = 0.25             # wall s between two looks at the signal flag
 
 
 def _on_signal(signum, _frame) -> None:
@@ -78,27 +83,47 @@ def _stop_timers(nodes) -> None:
                 pass
 
 
+def _finished(nodes: Sequence, watch: Sequence) -> list:
+    """Return the nodes of ``watch`` that finished, then any node that failed (halted)."""
+    return [n for n in watch if n.done.done()] + [
+        n for n in nodes if n.done.done() and n.exit_code != 0]
+
+
 def spin_nodes(nodes: Sequence, until: Iterable | None = None) -> int:
     """
     Spin ``nodes`` on one executor until a node in ``until`` (default all) finishes.
 
     A signal also ends the spin; returns the exit code of the node that finished (0
-    otherwise).
+    otherwise).  The events executor runs its callbacks in C++ until a node's ``done``
+    future is set (``spin_until_future_complete``), so the Python loop costs nothing per
+    message, whatever the number of nodes; it comes back every ``SPIN_SLICE_S`` to look at
+    the signal flag.
     """
     ex = make_executor()
     for n in nodes:
         ex.add_node(n)
     watch = list(until) if until is not None else list(nodes)
+    wake = Future()
+
+    def on_done(_future) -> None:
+        if not wake.done():
+            wake.set_result(True)
+
+    for n in nodes:
+        n.done.add_done_callback(on_done)
     code = 0
     try:
         while rclpy.ok() and not _STOP:
-            # a node of ``until`` that finished, or any node that failed (a halted one)
-            done = [n for n in watch if n.done.done()] + [
-                n for n in nodes if n.done.done() and n.exit_code != 0]
+            done = _finished(nodes, watch)
             if done:
                 code = done[-1].exit_code if done[-1].exit_code else done[0].exit_code
                 break
-            ex.spin_once(timeout_sec=0.25)
+            if wake.done():             # a node finished that ends nothing (not watched)
+                wake = Future()
+                for n in nodes:
+                    if not n.done.done():
+                        n.done.add_done_callback(on_done)
+            ex.spin_until_future_complete(wake, timeout_sec=SPIN_SLICE_S)
     except ExternalShutdownException:
         pass
     finally:
@@ -112,15 +137,23 @@ def spin_nodes(nodes: Sequence, until: Iterable | None = None) -> int:
     return code
 
 
-def _profiled(node) -> int:
-    """Developer aid (``AUV_PROFILE_DIR``): cProfile of the spin loop."""
+def _spin(nodes: Sequence, until: Iterable | None = None) -> int:
+    """
+    :func:`spin_nodes`; with ``AUV_PROFILE_DIR`` set, under cProfile (developer aid).
+
+    The profile (the spinning thread's CPU time) goes to ``<AUV_PROFILE_DIR>/<first
+    node's fqn>.prof``.
+    """
+    folder = os.environ.get('AUV_PROFILE_DIR')
+    if not folder:
+        return spin_nodes(nodes, until)
     import cProfile
-    pr = cProfile.Profile()
+    import time
+    pr = cProfile.Profile(time.thread_time)     # CPU of this thread: waiting left out
     try:
-        return pr.runcall(spin_nodes, [node])
+        return pr.runcall(spin_nodes, nodes, until)
     finally:
-        pr.dump_stats(os.path.join(os.environ['AUV_PROFILE_DIR'],
-                                   node.fqn.strip('/').replace('/', '_') + '.prof'))
+        pr.dump_stats(os.path.join(folder, nodes[0].fqn.strip('/').replace('/', '_') + '.prof'))
 
 
 def main_for(factory: Callable[[], object], args=None) -> int:
@@ -130,7 +163,7 @@ def main_for(factory: Callable[[], object], args=None) -> int:
     code = 0
     try:
         node = factory()
-        code = _profiled(node) if os.environ.get('AUV_PROFILE_DIR') else spin_nodes([node])
+        code = _spin([node])
     except ParamError as exc:
         fatal_line(exc.fqn, str(exc))
         node = exc.node
@@ -183,13 +216,14 @@ def container_main(argv: Sequence[str] | None = None) -> int:
     init_without_signal_handlers([sys.argv[0]] + argv[1:])
     nodes: list = []
     code = 0
+    open_bus(f'{ns.rstrip("/")}/{name}' for _pkg, exe, ns, name in rows if exe in registry)
     try:
         for _pkg, exe, ns, name in rows:
             if exe in registry:
                 cls = registry[exe].load()
                 nodes.append(cls(namespace=None if ns == '/' else ns, node_name=name))
         clocks = [n for n in nodes if n.get_name() == 'sim_clock']
-        code = spin_nodes(nodes, until=clocks or None)
+        code = _spin(nodes, until=clocks or None)
     except ParamError as exc:
         fatal_line(exc.fqn, str(exc))
         nodes.append(exc.node)
@@ -199,6 +233,7 @@ def container_main(argv: Sequence[str] | None = None) -> int:
     finally:
         for n in nodes:
             n.destroy_node()
+        close_bus()
         rclpy.try_shutdown()
     return code
 
