@@ -23,6 +23,7 @@ the inter-message gaps must be the recorded ones divided by the rate, within a r
 import os
 import signal
 import statistics
+import subprocess
 
 from auv_common.testing.proc import (ros_env, stop_process, unique_domain_id,
                                      wait_for_output, ws_executable)
@@ -168,6 +169,14 @@ def _truncated(tmp_path, source):
     return bad
 
 
+def _code(proc, timeout):
+    """Exit code of ``proc``; a process still running after ``timeout`` s fails the test."""
+    try:
+        return proc.wait(timeout)
+    except subprocess.TimeoutExpired:
+        pytest.fail(f'still running after {timeout} s: {proc.describe()}')
+
+
 def test_errors_exit_2_with_one_line_and_sigint_stops_a_loop(source_bags, tmp_path,
                                                              process_manager):  # noqa: F811
     (tmp_path / 'notes.txt').write_text('not a bag\n')
@@ -199,14 +208,14 @@ def test_errors_exit_2_with_one_line_and_sigint_stops_a_loop(source_bags, tmp_pa
                                     name='looping')
     for name, (_, expected) in cases.items():
         proc = procs[name]
-        assert proc.wait(30) == 2, proc.describe()
+        assert _code(proc, 30) == 2, proc.describe()
         err = proc.stderr_text().strip()
         assert err.startswith('player: error: ') and '\n' not in err, proc.describe()
         assert expected in err, proc.describe()
         assert 'Traceback' not in err
     for name, (_, expected) in fatal.items():
         proc = procs[name]
-        assert proc.wait(30) == 2, proc.describe()
+        assert _code(proc, 30) == 2, proc.describe()
         err = proc.stderr_text().strip()
         assert err.startswith('FATAL /player: ') and '\n' not in err, proc.describe()
         assert expected in err, proc.describe()

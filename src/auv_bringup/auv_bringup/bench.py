@@ -39,6 +39,10 @@ steps and the stop are all left out.  Configurations in ``--single-run`` (defaul
 A graph that is not all ready within ``--start-timeout`` (the 93 processes of 30
 vehicles in the process layout, on 2 cores) is reported as ``not ready`` in the table.
 
+The configurations run in the order of their process count (the table keeps the layout
+order), each once the 1-minute load average is below ``SETTLE_LOAD`` per core (at most
+``SETTLE_MAX_S`` of waiting): the load each started at is in the JSON (``load_before``).
+
 Start-up ("all ready") is the time from the start of the processes to the clock's start
 (every node ready, every endpoint matched), of the longer run.  Peak RSS is VmHWM from
 ``/proc/<pid>/status`` of every process of the run (the launcher itself left out), sampled
@@ -249,6 +253,19 @@ class RssSampler:
         return max(self.peak_kb.values()) / 1024.0 if self.peak_kb else None
 
 
+SETTLE_LOAD = 1.5               # 1-minute load per core under which a configuration starts
+SETTLE_MAX_S = 120.0            # the longest wait for it (then: measured anyway, load noted)
+
+
+def _settle() -> float:
+    """Wait (up to SETTLE_MAX_S) for the machine to calm down; return the 1-minute load."""
+    cores = os.cpu_count() or 1
+    deadline = time.monotonic() + SETTLE_MAX_S
+    while os.getloadavg()[0] > SETTLE_LOAD * cores and time.monotonic() < deadline:
+        time.sleep(2.0)
+    return round(os.getloadavg()[0], 2)
+
+
 def launcher_run(scenario: str, n: int, steps: int, dt: float, layout: str,
                  extra_params: Path, start_timeout: float) -> dict:
     """Run the launcher once; return ``status``, ``run_s``, ``ready_s``, ``peak_rss_MiB``."""
@@ -388,16 +405,23 @@ def main(argv=None) -> int:
         extra.write_text(f'/sim_clock:\n  ros__parameters:\n    start_timeout: '
                          f'{args.start_timeout:.1f}\n')
         graph = []
-        for lay in args.layouts:
-            for n in args.vehicles:
-                _progress(f'node graph, {lay} layout, {n} vehicles ...')
-                row = measure(lambda s: launcher_run(args.scenario, n, s, dt, lay, extra,
-                                                     args.start_timeout),
-                              n, steps_for(n, table), dt, (lay, n) in once)
-                row.update(layout=lay, processes=processes_of(lay, n),
-                           deliveries_per_step=deliveries_per_step(n))
-                graph.append(row)
-                _progress(f'node graph, {lay} layout, {n} vehicles: {_describe(row)}')
+        # fewest processes first: starting 93 processes loads this machine for minutes,
+        # and the runs measured after it would pay for that
+        configs = sorted(((lay, n) for lay in args.layouts for n in args.vehicles),
+                         key=lambda c: processes_of(*c))
+        for lay, n in configs:
+            load = _settle()
+            _progress(f'node graph, {lay} layout, {n} vehicles ...')
+            row = measure(lambda s: launcher_run(args.scenario, n, s, dt, lay, extra,
+                                                 args.start_timeout),
+                          n, steps_for(n, table), dt, (lay, n) in once)
+            row.update(layout=lay, processes=processes_of(lay, n),
+                       deliveries_per_step=deliveries_per_step(n), load_before=load)
+            graph.append(row)
+            _progress(f'node graph, {lay} layout, {n} vehicles: {_describe(row)}')
+        order = {c: i for i, c in enumerate((lay, n) for lay in args.layouts
+                                            for n in args.vehicles)}
+        graph.sort(key=lambda g: order[(g['layout'], g['vehicles'])])
     results['graph'] = graph
 
     floor = []
@@ -409,12 +433,14 @@ def main(argv=None) -> int:
             return 1
         try:
             for n in args.floor:
+                load = _settle()
                 _progress(f'no-math floor, {n} vehicles ...')
                 row = measure(lambda s: floor_run(n, s, claim.id), n, steps_for(n, table),
                               dt, False)
                 plan = bench_floor.floor_plan(n)
                 row.update(layout='floor', processes=len(plan),
-                           deliveries_per_step=bench_floor.packet_deliveries(plan))
+                           deliveries_per_step=bench_floor.packet_deliveries(plan),
+                           load_before=load)
                 floor.append(row)
                 _progress(f'no-math floor, {n} vehicles: {_describe(row)}')
         finally:

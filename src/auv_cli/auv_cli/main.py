@@ -51,7 +51,8 @@ COMMANDS = {
     ('run',): ('auv_bringup.launcher', 'the node graph of a scenario (run_formation)'),
     ('run-scenario',): ('auv_bringup.runner', 'the monolithic reference runner (no ROS)'),
     ('make-params',): ('auv_bringup.graph_params', 'params.yaml, nodes.txt and run.json of a run'),
-    ('bench',): ('auv_bringup.bench', 'speed of the node graph against the runner'),
+    ('bench',): ('auv_bringup.bench', 'speed of the node graph in each layout and of its '
+                 'no-math floor, in one run'),
     ('sweep',): ('auv_sweep.cli', 'a batch sweep of seeded runs (Dask)'),
     ('evaluate',): ('auv_sweep.evaluate', 'mission conditions on a run or a bag'),
 }
