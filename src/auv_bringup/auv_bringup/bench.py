@@ -201,6 +201,24 @@ def _children() -> dict[int, list[int]]:
     return kids
 
 
+_CLK_TCK = os.sysconf('SC_CLK_TCK')
+
+
+def _counters(pid: int) -> tuple[float, int] | None:
+    """CPU seconds (user + system) and context switches of every thread of ``pid``."""
+    ticks = switches = 0
+    try:
+        for tid in os.listdir(f'/proc/{pid}/task'):
+            with open(f'/proc/{pid}/task/{tid}/stat') as fh:
+                f = fh.read().rsplit(')', 1)[1].split()
+            ticks += int(f[11]) + int(f[12])
+            with open(f'/proc/{pid}/task/{tid}/status') as fh:
+                switches += sum(int(ln.split()[1]) for ln in fh if 'ctxt_switches:' in ln)
+    except (OSError, ValueError, IndexError):
+        return None
+    return ticks / _CLK_TCK, switches
+
+
 def _hwm_kb(pid: int) -> int | None:
     try:
         with open(f'/proc/{pid}/status') as fh:
@@ -213,11 +231,18 @@ def _hwm_kb(pid: int) -> int | None:
 
 
 class RssSampler:
-    """VmHWM of every descendant of ``root`` (not ``root`` itself), sampled in a thread."""
+    """
+    VmHWM of every descendant of ``root`` (not ``root`` itself), sampled in a thread.
+
+    Also the CPU time and context switches of each (all its threads), at its last sample:
+    a process is idle from the clock's DONE to its exit, so what it spends after its last
+    sample is its shutdown, which the marginal rate subtracts out anyway.
+    """
 
     def __init__(self, root: int, exclude=(), period: float = 0.5):
         self.root, self.exclude, self.period = root, set(exclude), period
         self.peak_kb: dict[int, int] = {}
+        self.counters: dict[int, tuple[float, int]] = {}
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._loop, daemon=True)
 
@@ -243,6 +268,9 @@ class RssSampler:
             kb = _hwm_kb(pid)
             if kb:
                 self.peak_kb[pid] = max(kb, self.peak_kb.get(pid, 0))
+            c = _counters(pid)
+            if c is not None:
+                self.counters[pid] = c
 
     def _loop(self) -> None:
         while not self._stop.is_set():
@@ -251,6 +279,11 @@ class RssSampler:
 
     def max_mib(self) -> float | None:
         return max(self.peak_kb.values()) / 1024.0 if self.peak_kb else None
+
+    def totals(self) -> dict:
+        """``cpu_s`` and ``switches`` of every process seen (the run's whole cost)."""
+        return {'cpu_s': sum(c for c, _ in self.counters.values()),
+                'switches': sum(w for _, w in self.counters.values())}
 
 
 SETTLE_LOAD = 1.5               # 1-minute load per core under which a configuration starts
@@ -297,7 +330,8 @@ def launcher_run(scenario: str, n: int, steps: int, dt: float, layout: str,
             return {'status': 'failed', 'why': f'{done.group(1)} steps done, not {steps}'}
         return {'status': 'ok', 'run_s': float(done.group(2)),
                 'ready_s': float(ready.group(1)) if ready else None,
-                'peak_rss_MiB': rss.max_mib(), 'rss_processes': len(rss.peak_kb)}
+                'peak_rss_MiB': rss.max_mib(), 'rss_processes': len(rss.peak_kb),
+                **rss.totals()}
 
 
 def floor_run(n: int, steps: int, domain_id: int) -> dict:
@@ -311,7 +345,8 @@ def floor_run(n: int, steps: int, domain_id: int) -> dict:
         except RuntimeError as exc:
             return {'status': 'failed', 'why': str(exc)}
     return {'status': 'ok', 'run_s': r['run_s'], 'ready_s': r['ready_s'],
-            'peak_rss_MiB': rss.max_mib(), 'rss_processes': len(rss.peak_kb)}
+            'peak_rss_MiB': rss.max_mib(), 'rss_processes': len(rss.peak_kb),
+            **rss.totals()}
 
 
 def measure(one, n: int, steps: tuple[int, int], dt: float, once: bool) -> dict:
@@ -336,6 +371,12 @@ def measure(one, n: int, steps: tuple[int, int], dt: float, once: bool) -> dict:
                ready_s=r2['ready_s'],
                peak_rss_MiB=max(r['peak_rss_MiB'] or 0.0 for _, r in runs) or None,
                rss_processes=r2['rss_processes'])
+    if all('cpu_s' in r for _, r in runs):
+        # CPU time and context switches of all the run's processes, per step: marginal
+        # like the rate (one run: start-up included)
+        (s1, r1) = runs[0] if not once else (0, {'cpu_s': 0.0, 'switches': 0})
+        row.update(cpu_ms_per_step=1e3 * (r2['cpu_s'] - r1['cpu_s']) / (s2 - s1),
+                   switches_per_step=(r2['switches'] - r1['switches']) / (s2 - s1))
     return row
 
 
@@ -473,11 +514,12 @@ def print_table(res: dict, small: int, large: int) -> None:
     print()
     print(f'| configuration ({res["scenario"]}, dt = {dt:g} s, lockstep) | processes '
           f'| all ready (s) | real-time factor | ms per step | cost per step vs {small} '
-          f'vehicles | peak RSS per process (MiB) | acoustic deliveries per step |')
-    print('|---|---|---|---|---|---|---|---|')
+          f'vehicles | peak RSS per process (MiB) | acoustic deliveries per step '
+          f'| CPU ms per step | context switches per step |')
+    print('|---|---|---|---|---|---|---|---|---|---|')
     rn = res['runner']
     print(f'| monolithic runner, {rn["vehicles"]} vehicles | 1 | – | '
-          f'{rn["real_time_factor"]:.0f} | {rn["ms_per_step"]:.3f} | | | |')
+          f'{rn["real_time_factor"]:.0f} | {rn["ms_per_step"]:.3f} | | | | | |')
     rows = res['graph'] + res['floor']
     base = {(r['layout']): r.get('ms_per_step') for r in rows if r['vehicles'] == small}
     for r in rows:
@@ -486,13 +528,14 @@ def print_table(res: dict, small: int, large: int) -> None:
                 else f'node graph, {r["layout"]} layout, {r["vehicles"]} vehicles')
         if r['status'] != 'ok':
             print(f'| {name} | {r["processes"]} | {r["status"]}: {r["why"]} | | | | | '
-                  f'{r["deliveries_per_step"]} |')
+                  f'{r["deliveries_per_step"]} | | |')
             continue
         note = ' (one run)' if r['method'] == 'one run' else ''
         print(f'| {name}{note} | {r["processes"]} | {fmt(r["ready_s"])} | '
               f'{r["real_time_factor"]:.2f} | {r["ms_per_step"]:.2f} | '
               f'{fmt_ratio(ratio(r["ms_per_step"], base.get(r["layout"])))} | '
-              f'{fmt(r["peak_rss_MiB"], 0)} | {r["deliveries_per_step"]} |')
+              f'{fmt(r["peak_rss_MiB"], 0)} | {r["deliveries_per_step"]} | '
+              f'{fmt(r.get("cpu_ms_per_step"), 1)} | {fmt(r.get("switches_per_step"), 0)} |')
     ra = res['ratios']
     t = res['targets']
     v = ra['vehicle_vs_floor_9']

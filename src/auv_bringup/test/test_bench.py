@@ -124,6 +124,42 @@ def test_measure_marginal_and_one_run():
     assert row['real_time_factor'] == pytest.approx(300 * 0.05 / 6.0)
 
 
+def test_cpu_and_context_switches_per_step_are_marginal_too():
+    ok1 = {'status': 'ok', 'run_s': 2.0, 'ready_s': 5.0, 'peak_rss_MiB': 80.0,
+           'rss_processes': 6, 'cpu_s': 10.0, 'switches': 5000}
+    ok2 = {'status': 'ok', 'run_s': 6.0, 'ready_s': 6.0, 'peak_rss_MiB': 90.0,
+           'rss_processes': 6, 'cpu_s': 16.0, 'switches': 45000}
+    row = bench.measure(_fake([ok1, ok2]), 3, (100, 300), 0.05, once=False)
+    assert row['cpu_ms_per_step'] == pytest.approx(30.0)       # 6 s over 200 steps
+    assert row['switches_per_step'] == pytest.approx(200.0)
+    row = bench.measure(_fake([ok2]), 3, (100, 300), 0.05, once=True)
+    assert row['cpu_ms_per_step'] == pytest.approx(16e3 / 300)
+
+
+def test_counters_read_every_thread_of_a_real_process():
+    import os
+    import threading
+    import time
+    stop = threading.Event()
+
+    def busy():                                         # CPU in a second thread
+        while not stop.is_set():
+            sum(range(10_000))
+
+    t = threading.Thread(target=busy)
+    t.start()
+    try:
+        cpu0, sw0 = bench._counters(os.getpid())
+        for _ in range(30):
+            time.sleep(0.01)                            # switches of this thread
+        cpu1, sw1 = bench._counters(os.getpid())
+    finally:
+        stop.set()
+        t.join()
+    assert cpu1 > cpu0 and sw1 >= sw0 + 30
+    assert bench._counters(2 ** 22 + 12345) is None    # no such process
+
+
 def test_measure_reports_a_refusal_without_a_second_run():
     refused = {'status': 'refused', 'why': '30 vehicles: too many'}
     row = bench.measure(_fake([refused]), 30, (100, 300), 0.05, once=False)
