@@ -214,7 +214,7 @@ class GraphNode(Node):
                 continue
             have = ep.get_subscription_count()
             unseen, foreign = [], 0
-            local = self._local_readers(ep)
+            local = ep.local_readers() if isinstance(ep, LocalPublisher) else ()
             if local:                   # readers in this process take it without DDS
                 want = max(want - len(local), 0)
                 if want == 0:
@@ -231,14 +231,6 @@ class GraphNode(Node):
                 text = f'{label} ({have}/{want + foreign} subscribers'
                 out.append(text + (f'; not yet seen: {", ".join(unseen)})' if unseen else ')'))
         return out
-
-    @staticmethod
-    def _local_readers(pub) -> list[str]:
-        """Return the nodes (fqns, one per subscription) that read ``pub`` in-process."""
-        bus = getattr(pub, '_bus', None)
-        if bus is None:
-            return []
-        return [s.node_fqn for s in bus.subs.get(pub.topic_name, ())]
 
     def create_publisher(self, msg_type, topic, qos_profile, **kwargs):
         """

@@ -99,6 +99,11 @@ class LocalPublisher(Publisher):
         self._bus, self._topic, self._node = bus, self.topic_name, node
         bus.publishers[self._topic] = bus.publishers.get(self._topic, 0) + 1
 
+    def local_readers(self) -> list[str]:
+        """Return the nodes (fqns, one per subscription) that read this topic in-process."""
+        bus = self._bus
+        return [] if bus is None else [s.node_fqn for s in bus.subs.get(self._topic, ())]
+
     def publish(self, msg) -> None:
         super().publish(msg)
         bus = self._bus
@@ -141,10 +146,6 @@ class LocalBus:
             subs.remove(sub)
         if not subs:
             self.subs.pop(sub.topic_name, None)
-
-    def local_consumers(self, topic: str) -> set[str]:
-        """Return the nodes (fqns) that read ``topic`` in-process."""
-        return {s.node_fqn for s in self.subs.get(topic, ())}
 
     def post(self, topic: str, data: bytes, node) -> None:
         """Queue ``data`` for every in-process subscriber of ``topic``; drain from the executor."""

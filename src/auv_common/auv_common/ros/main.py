@@ -17,8 +17,8 @@ Running graph nodes: the executor, ``main`` of one node, all nodes in one proces
 
 * Executor: the experimental C++ ``EventsExecutor`` of rclpy (about twice the message rate
   of the Python ``SingleThreadedExecutor`` here), single-threaded, spun with
-  ``spin_until_future_complete`` on the nodes' ``done`` futures (its ``spin()`` does not
-  serve timers in this Jazzy wheel; it does not support guard conditions either).  Set
+  ``spin_once`` (its ``spin()`` does not serve timers in this Jazzy wheel; it does not
+  support guard conditions either).  Set
   ``AUV_EXECUTOR=single`` for the classic executor.
 * Shutdown: rclpy's own signal handler shuts the context down from another thread while
   a timer may still run on this one (a publisher call then raises ``RCLError: ...
@@ -44,14 +44,13 @@ from auv_common.ros.params import fatal_line, ParamError
 import rclpy
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.signals import SignalHandlerOptions
-from rclpy.task import Future
 
 __all__ = ['make_executor', 'spin_nodes', 'main_for', 'container_main', 'components',
            'read_nodes_file', 'init_without_signal_handlers']
 
 COMPONENT_GROUP = 'auv_common.components'
 _STOP: list[int] = []
-SPIN_SLICE_S = 0.25             # wall s between two looks at the signal flag
+SPIN_SLICE_S = 0.25             # wall s a spin_once waits for an event
 
 
 def _on_signal(signum, _frame) -> None:
@@ -94,36 +93,27 @@ def spin_nodes(nodes: Sequence, until: Iterable | None = None) -> int:
     Spin ``nodes`` on one executor until a node in ``until`` (default all) finishes.
 
     A signal also ends the spin; returns the exit code of the node that finished (0
-    otherwise).  The events executor runs its callbacks in C++ until a node's ``done``
-    future is set (``spin_until_future_complete``), so the Python loop costs nothing per
-    message, whatever the number of nodes; it comes back every ``SPIN_SLICE_S`` to look at
-    the signal flag.
+    otherwise).  One ``spin_once`` per event; the nodes' ``done`` futures raise a flag, so
+    the loop looks at the nodes only when one has finished (not per message: that was
+    O(nodes) per message in a container of 93 nodes).
     """
     ex = make_executor()
     for n in nodes:
         ex.add_node(n)
     watch = list(until) if until is not None else list(nodes)
-    wake = Future()
-
-    def on_done(_future) -> None:
-        if not wake.done():
-            wake.set_result(True)
-
+    finished: list = []
     for n in nodes:
-        n.done.add_done_callback(on_done)
+        n.done.add_done_callback(finished.append)
     code = 0
     try:
         while rclpy.ok() and not _STOP:
-            done = _finished(nodes, watch)
-            if done:
-                code = done[-1].exit_code if done[-1].exit_code else done[0].exit_code
-                break
-            if wake.done():             # a node finished that ends nothing (not watched)
-                wake = Future()
-                for n in nodes:
-                    if not n.done.done():
-                        n.done.add_done_callback(on_done)
-            ex.spin_until_future_complete(wake, timeout_sec=SPIN_SLICE_S)
+            if finished:
+                done = _finished(nodes, watch)
+                if done:
+                    code = done[-1].exit_code if done[-1].exit_code else done[0].exit_code
+                    break
+                finished.clear()        # a node finished that ends nothing (not watched)
+            ex.spin_once(timeout_sec=SPIN_SLICE_S)
     except ExternalShutdownException:
         pass
     finally:
