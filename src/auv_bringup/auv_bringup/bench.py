@@ -91,6 +91,13 @@ TARGET_COST_RATIO = 12.0        # cost per step (30) / cost (3), at most: 1.2 x 
 
 _DONE = re.compile(r'DONE done: (\d+) steps, [\d.]+ s sim in ([\d.]+) s wall')
 _READY = re.compile(r'all ready ([\d.]+) s after the start')
+_KILLED = re.compile(r'(?:node|process) (\S+) .*was killed by SIGKILL')
+
+
+def stop_problem(out: str) -> str | None:
+    """Name the processes the launcher had to SIGKILL at the stop (None: a clean stop)."""
+    names = sorted(set(_KILLED.findall(out)))
+    return f'SIGKILL at the stop: {", ".join(names)}' if names else None
 
 
 # ---- arithmetic (pure) -----------------------------------------------------------------
@@ -323,7 +330,10 @@ def launcher_run(scenario: str, n: int, steps: int, dt: float, layout: str,
         if 'FAILED start timeout' in out:
             return {'status': 'not ready', 'why': f'not all ready within {start_timeout:g} s '
                     f'(--start-timeout)', 'peak_rss_MiB': rss.max_mib()}
-        if proc.returncode != 0 or not done:
+        # a run that did every step and only failed to stop (a process that ignored SIGINT
+        # and SIGTERM was SIGKILLed) has a valid rate: kept, with the stop's failure
+        stopped_badly = stop_problem(out) if done and proc.returncode == 1 else None
+        if (proc.returncode != 0 and not stopped_badly) or not done:
             tail = ' | '.join(ln[:200] for ln in lines[-4:])
             return {'status': 'failed', 'why': f'exit {proc.returncode}: {tail}'}
         if int(done.group(1)) != steps:
@@ -331,7 +341,7 @@ def launcher_run(scenario: str, n: int, steps: int, dt: float, layout: str,
         return {'status': 'ok', 'run_s': float(done.group(2)),
                 'ready_s': float(ready.group(1)) if ready else None,
                 'peak_rss_MiB': rss.max_mib(), 'rss_processes': len(rss.peak_kb),
-                **rss.totals()}
+                'stop': stopped_badly, **rss.totals()}
 
 
 def floor_run(n: int, steps: int, domain_id: int) -> dict:
@@ -367,6 +377,9 @@ def measure(one, n: int, steps: tuple[int, int], dt: float, once: bool) -> dict:
     except ValueError as exc:
         row.update(status='failed', why=str(exc))
         return row
+    stops = [r['stop'] for _, r in runs if r.get('stop')]
+    if stops:
+        row['stop'] = '; '.join(stops)
     row.update(status='ok', real_time_factor=rtf, ms_per_step=1e3 * dt / rtf,
                ready_s=r2['ready_s'],
                peak_rss_MiB=max(r['peak_rss_MiB'] or 0.0 for _, r in runs) or None,
@@ -530,7 +543,8 @@ def print_table(res: dict, small: int, large: int) -> None:
             print(f'| {name} | {r["processes"]} | {r["status"]}: {r["why"]} | | | | | '
                   f'{r["deliveries_per_step"]} | | |')
             continue
-        note = ' (one run)' if r['method'] == 'one run' else ''
+        note = (' (one run)' if r['method'] == 'one run' else '') + (
+            f' ({r["stop"]})' if r.get('stop') else '')
         print(f'| {name}{note} | {r["processes"]} | {fmt(r["ready_s"])} | '
               f'{r["real_time_factor"]:.2f} | {r["ms_per_step"]:.2f} | '
               f'{fmt_ratio(ratio(r["ms_per_step"], base.get(r["layout"])))} | '

@@ -199,3 +199,16 @@ def test_sweep_only_measures_nothing(tmp_path):
     out = tmp_path / 'graph.json'
     assert bench.main(['--sweep-only', '--out', str(out)]) == 0
     assert not out.exists()
+
+
+def test_a_run_that_only_failed_to_stop_keeps_its_rate_and_says_so():
+    out = ('run_formation: process auv26 (/auv26/dynamics_sim, /auv26/lq_controller) was '
+           'killed by SIGKILL: [INFO] ...\nrun_formation: node auv2_dynamics_sim was killed '
+           'by SIGKILL: \n')
+    assert bench.stop_problem(out) == 'SIGKILL at the stop: auv26, auv2_dynamics_sim'
+    assert bench.stop_problem('run_formation: output in x (exit 0)') is None
+    ok1 = {'status': 'ok', 'run_s': 2.0, 'ready_s': 5.0, 'peak_rss_MiB': 80.0,
+           'rss_processes': 6, 'stop': None}
+    ok2 = dict(ok1, run_s=6.0, stop='SIGKILL at the stop: auv26')
+    row = bench.measure(_fake([ok1, ok2]), 30, (100, 300), 0.05, once=False)
+    assert row['status'] == 'ok' and row['stop'] == 'SIGKILL at the stop: auv26'
