@@ -211,11 +211,14 @@ _MAP_PACKET = struct.Struct('<iI8s' + _BODY.structs[0].format.lstrip('<'))
 _HEAD_SIZE = len(ENCAPSULATION)
 
 
-def _map_packet_at(r: Reader) -> bool:
-    """Tell whether a 'map' packet starts 8-aligned at the reader's offset (one unpack)."""
+def _take_map_packet(r: Reader) -> bytes | None:
+    """Take the bytes of a 'map' packet that starts 8-aligned at the reader's offset, else None."""
     pos, buf = r.pos, r.buf
-    return ((pos - _HEAD_SIZE) & 7 == 0 and len(buf) - pos >= _MAP_PACKET.size
-            and buf[pos + 8:pos + 16] == _MAP_FRAME)
+    end = pos + _MAP_PACKET.size
+    if (pos - _HEAD_SIZE) & 7 or end > len(buf) or buf[pos + 8:pos + 16] != _MAP_FRAME:
+        return None
+    r.pos = end
+    return bytes(buf[pos:end])
 
 
 def map_packet(raw: bytes) -> Packet:
@@ -226,10 +229,18 @@ def map_packet(raw: bytes) -> Packet:
 
 def read_packet(r: Reader) -> Packet:
     """Read one AcousticPacket at the reader's offset."""
-    if _map_packet_at(r):                         # the usual case: one unpack
-        pos = r.pos
-        r.pos = pos + _MAP_PACKET.size
-        return map_packet(r.buf[pos:r.pos])
+    raw = _take_map_packet(r)
+    return map_packet(raw) if raw is not None else _read_fields(r)
+
+
+def _read_part(r: Reader) -> bytes | Packet:
+    """Read a packet of a delivery: its bytes if a 'map' one 8-aligned, else decoded."""
+    raw = _take_map_packet(r)
+    return raw if raw is not None else _read_fields(r)
+
+
+def _read_fields(r: Reader) -> Packet:
+    """Read an AcousticPacket field by field (any frame id, any alignment)."""
     stamp = _read_stamp(r)
     r.string()                                    # header.frame_id
     return _packet(stamp, r.record(_BODY))
@@ -329,11 +340,9 @@ def _frame_of(body) -> str:
 
 
 def _read_delivery(r: Reader) -> Delivery:
-    stamp = _read_stamp(r)
-    r.string()                                    # header.frame_id
-    receiver = r.u16()
-    n = r.sequence(MIN_PACKET_SIZE)
-    return Delivery(stamp, receiver, tuple(read_packet(r) for _ in range(n)))
+    stamp, receiver, parts = _read_delivery_parts(r)
+    return Delivery(stamp, receiver, tuple(
+        map_packet(p) if type(p) is bytes else p for p in parts))
 
 
 def _read_delivery_parts(r: Reader) -> tuple:
@@ -341,15 +350,7 @@ def _read_delivery_parts(r: Reader) -> tuple:
     r.string()                                    # header.frame_id
     receiver = r.u16()
     n = r.sequence(MIN_PACKET_SIZE)
-    parts = []
-    for _ in range(n):
-        if _map_packet_at(r):
-            pos = r.pos
-            r.pos = pos + _MAP_PACKET.size
-            parts.append(bytes(r.buf[pos:r.pos]))
-        else:
-            parts.append(read_packet(r))
-    return stamp, receiver, parts
+    return stamp, receiver, [_read_part(r) for _ in range(n)]
 
 
 def delivery_parts(buf) -> tuple:
