@@ -53,3 +53,45 @@ def test_sigint_while_running_exits_cleanly(tmp_path, round_):
         print(f'\nround {round_}: SIGINT order {[p.name for p in order]}: codes '
               f'{[p.returncode for p in order]}')
     # GraphRun's post-shutdown checks: every exit code 0, no Traceback in any output
+
+
+# ---- bounded teardown: a hung DDS teardown cannot keep a process alive ------------------
+# The Fast DDS deadlock (main thread in ResourceEvent::unregister_timer, GIL held) cannot
+# be produced on demand; what it leaves is a main thread blocked in C code that holds the
+# GIL.  ``ctypes.PyDLL`` calls keep the GIL, so libc ``pause()`` through it is that state:
+# no Python thread and no Python signal handler can run, only a C-level one.
+_HUNG = """
+import ctypes, sys, time
+from auv_common.ros.main import bounded_teardown
+print('tearing down', flush=True)
+with bounded_teardown(float(sys.argv[1])):
+    if sys.argv[2] == 'hang':
+        ctypes.PyDLL(None).pause()          # blocks in C with the GIL held
+    else:
+        time.sleep(0.2)                     # a teardown that finishes
+time.sleep(float(sys.argv[3]))              # after the body: the timer must be gone
+print('exit 0', flush=True)
+"""
+
+
+def _teardown_process(seconds, body, after):
+    import subprocess
+    t0 = time.monotonic()
+    p = subprocess.run([sys.executable, '-c', _HUNG, str(seconds), body, str(after)],
+                       capture_output=True, text=True, timeout=60)
+    return p, time.monotonic() - t0
+
+
+def test_a_hung_teardown_ends_the_process_by_sigalrm_with_every_stack():
+    p, wall = _teardown_process(1.0, 'hang', 0)
+    assert p.returncode == -signal.SIGALRM, (p.returncode, p.stdout, p.stderr)
+    assert p.stdout == 'tearing down\n'
+    # faulthandler's dump of the hung thread: the line of the call that hung
+    assert 'most recent call first' in p.stderr and 'line 7' in p.stderr, p.stderr
+    assert wall < 30.0                      # ended by the timer, not by the 60 s limit
+
+
+def test_a_teardown_that_finishes_leaves_no_timer_behind():
+    p, _wall = _teardown_process(0.5, 'finish', 1.5)   # sleeps past the 0.5 s bound
+    assert p.returncode == 0 and p.stdout.endswith('exit 0\n'), (p.returncode, p.stderr)
+    assert p.stderr == ''

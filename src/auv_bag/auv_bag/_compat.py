@@ -28,7 +28,13 @@ from auv_common.core.codecs import raw_stamp_ns
 from auv_common.core.params_spec import check_value, ParamSpec, validate_flat
 
 __all__ = ['ParamSpec', 'check_value', 'validate_flat', 'declare_specs', 'fatal_line',
-           'raw_stamp_ns', 'params_file_from_argv']
+           'raw_stamp_ns', 'params_file_from_argv', 'bounded_teardown']
+
+
+def bounded_teardown():
+    """Return auv_common.ros.main's bounded teardown: a DDS teardown that cannot hang."""
+    from auv_common.ros.main import bounded_teardown as bounded
+    return bounded()
 
 
 def declare_specs(node, specs, source: str) -> dict:

@@ -49,7 +49,8 @@ import subprocess
 import sys
 import time
 
-from auv_bag._compat import declare_specs, fatal_line, params_file_from_argv
+from auv_bag._compat import (
+    bounded_teardown, declare_specs, fatal_line, params_file_from_argv)
 from auv_bag.base import BagError
 from auv_bag.params import build_recorder, RECORDER_SPECS
 from auv_bag.qos import qos_to_dict, subscription_qos
@@ -332,12 +333,14 @@ def main(args=None) -> int:
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
-        if node is not None:
-            try:
+        try:
+            if node is not None:
                 _finish(node, stop)
-            finally:
-                node.destroy_node()
-        rclpy.try_shutdown()
+        finally:
+            with bounded_teardown():           # the bag is closed: only DDS is left
+                if node is not None:
+                    node.destroy_node()
+                rclpy.try_shutdown()
     return code
 
 

@@ -582,6 +582,11 @@ class ProcOutcome:
     traceback: bool = False
     last: str = ''
 
+    @property
+    def teardown_hung(self) -> bool:
+        """Tell whether its bounded teardown ended it (killed by SIGALRM) at the stop."""
+        return not self.early and self.code == -signal.SIGALRM
+
 
 @dataclass
 class RunState:
@@ -630,7 +635,15 @@ def verdict(state: RunState) -> tuple[int, list[str]]:
             lines.append(clip(f'FAILED: {p.spec.describe()} ended during the run '
                               f'({describe_code(p.code)}: {p.last}); the run went on '
                               f'without it (--keep-going)'))
-    unclean = [p for p in others if not p.lost and p.code != 0]
+    # a process whose DDS teardown hung once the run was done (a Fast DDS deadlock,
+    # auv_common.ros.main.bounded_teardown): its work is complete, so a warning
+    hung = [p for p in others if state.done and p.teardown_hung]
+    if hung:
+        lines.append('warning: the DDS teardown of ' + _listed(
+            hung, lambda p: p.spec.describe()) + ' hung after the run was done (a Fast DDS '
+            'endpoint-destruction deadlock) and its teardown watchdog ended it (killed by '
+            "SIGALRM; every thread's stack is in its log); its work was complete")
+    unclean = [p for p in others if not p.lost and p.code != 0 and p not in hung]
     if len(unclean) <= 3:
         for p in unclean:
             if p.code is None:
@@ -649,8 +662,8 @@ def verdict(state: RunState) -> tuple[int, list[str]]:
     if state.interrupted:
         return INTERRUPTED, lines
     failed = (f is not None or state.clock_failed or state.incomplete or state.analysis
-              or not state.done or any(p.lost or p.code != 0 or p.traceback
-                                       for p in state.procs))
+              or not state.done or any(p.lost or (p.code != 0 and p not in hung)
+                                       or p.traceback for p in state.procs))
     if failed and not lines:
         lines.append('FAILED: the clock never reported the run done')
     return (FAILED if failed else OK), lines

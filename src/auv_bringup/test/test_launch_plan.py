@@ -14,6 +14,8 @@
 
 """The launcher's pure parts (auv_bringup.launch_plan): options, layouts, capacity, verdict."""
 
+import signal
+
 from auv_bringup.graph_params import graph_nodes
 from auv_bringup.launch_plan import (
     Capacity, check_out_dir, clock_linger, command, default_out, estimate_capacity,
@@ -187,6 +189,23 @@ def test_verdict():
     assert verdict(RunState(interrupted=True))[0] == INTERRUPTED
     assert verdict(RunState()) == (FAILED, ['FAILED: the clock never reported the run done'])
     assert last_line('a\nb\n[RTPS_TRANSPORT_SHM Error] x\n\n') == 'b'
+
+
+def test_verdict_of_a_teardown_that_hung_after_the_run():
+    specs = plan_processes(graph_nodes(2), 'vehicle', COMPONENTS)
+    alarm = -signal.SIGALRM
+    st = RunState(done=True, procs=[ProcOutcome(s, alarm if s.label == 'auv1' else 0)
+                                    for s in specs])
+    code, lines = verdict(st)
+    assert code == OK and len(lines) == 1, lines
+    assert lines[0].startswith('warning: the DDS teardown of process auv1 (') and \
+        'killed by SIGALRM' in lines[0] and 'its work was complete' in lines[0]
+    # the same end before the run was done, or killed by another signal: a failure
+    assert verdict(RunState(procs=st.procs))[0] == FAILED
+    st.procs[1] = ProcOutcome(specs[1], -signal.SIGKILL)
+    assert verdict(st)[0] == FAILED
+    early = RunState(done=True, first_failure=ProcOutcome(specs[1], alarm, early=True))
+    assert verdict(early)[0] == FAILED
 
 
 def test_verdict_of_a_large_failed_run_stays_short():

@@ -30,10 +30,21 @@ Running graph nodes: the executor, ``main`` of one node, all nodes in one proces
   ``auv_common.components`` entry points each package declares (exe name ->
   ``module:Class``), so this package names no other package.  Its nodes hand each other
   their lockstep inputs in-process (:mod:`auv_common.ros.local_bus`).
+* Bounded teardown (:func:`bounded_teardown`): Fast DDS 2.14 can deadlock while a
+  process destroys its endpoints (the main thread waits in
+  ``ResourceEvent::unregister_timer`` for its event thread, which waits for a writer lock;
+  seen at the stop of about 1 run in 4 of 33 processes at 30 vehicles).  The main thread
+  then holds the GIL, so neither a Python thread nor a Python signal handler can end it.
+  The teardown therefore runs under a ``SIGALRM`` timer whose handler is faulthandler's
+  (C: it prints every thread's Python stack to stderr) chained to the default action: the
+  process ends *killed by SIGALRM* ``TEARDOWN_TIMEOUT_S`` after its teardown began, which
+  the launcher reports as a warning when the run had finished.
 """
 
 from __future__ import annotations
 
+from contextlib import contextmanager
+import faulthandler
 import os
 import signal
 import sys
@@ -46,11 +57,40 @@ from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.signals import SignalHandlerOptions
 
 __all__ = ['make_executor', 'spin_nodes', 'main_for', 'container_main', 'components',
-           'read_nodes_file', 'init_without_signal_handlers']
+           'read_nodes_file', 'init_without_signal_handlers', 'bounded_teardown',
+           'TEARDOWN_TIMEOUT_S']
 
 COMPONENT_GROUP = 'auv_common.components'
 _STOP: list[int] = []
 SPIN_SLICE_S = 0.25             # wall s a spin_once waits for an event
+TEARDOWN_TIMEOUT_S = 8.0        # wall s a process's DDS teardown may take (launcher: 10 s)
+
+
+@contextmanager
+def bounded_teardown(seconds: float | None = None):
+    """
+    Run the ``with`` body (destroy nodes, shut rclpy down) for at most ``seconds``.
+
+    Past that, a ``SIGALRM`` prints the Python stack of every thread to stderr and ends
+    the process with the default action of the signal (killed by SIGALRM); see the
+    module docstring for why a Python-level timeout cannot do this.  ``seconds`` <= 0:
+    no bound.  The timer and the handler are removed when the body returns.
+    """
+    seconds = TEARDOWN_TIMEOUT_S if seconds is None else float(seconds)
+    if seconds <= 0:
+        yield
+        return
+    previous = signal.signal(signal.SIGALRM, signal.SIG_DFL)
+    faulthandler.register(signal.SIGALRM, file=sys.stderr, all_threads=True, chain=True)
+    sys.stderr.flush()
+    sys.stdout.flush()
+    signal.setitimer(signal.ITIMER_REAL, seconds)
+    try:
+        yield
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        faulthandler.unregister(signal.SIGALRM)
+        signal.signal(signal.SIGALRM, previous)
 
 
 def _on_signal(signum, _frame) -> None:
@@ -161,9 +201,10 @@ def main_for(factory: Callable[[], object], args=None) -> int:
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
+        with bounded_teardown():
+            if node is not None:
+                node.destroy_node()
+            rclpy.try_shutdown()
     return code
 
 
@@ -221,10 +262,11 @@ def container_main(argv: Sequence[str] | None = None) -> int:
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
-        for n in nodes:
-            n.destroy_node()
-        close_bus()
-        rclpy.try_shutdown()
+        with bounded_teardown():
+            for n in nodes:
+                n.destroy_node()
+            close_bus()
+            rclpy.try_shutdown()
     return code
 
 
