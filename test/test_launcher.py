@@ -314,3 +314,39 @@ def test_killed_vehicle_process_takes_its_nodes_and_the_rest_reform(tmp_path):
     print(f'\nauv2 killed; end: |range - L| = {e_range:.3f} m, |spacing - W| = '
           f'{e_spacing:.3f} m')
     assert e_range < 1.0 and e_spacing < 1.0, (e_range, e_spacing)
+
+
+def _shm_maps(pids):
+    """Return the pids (of ``pids``) that map a Fast DDS shared-memory file."""
+    users = set()
+    for pid in pids:
+        try:
+            maps = Path(f'/proc/{pid}/maps').read_text()
+        except OSError:
+            continue
+        if '/dev/shm/fastrtps_' in maps:
+            users.add(pid)
+    return users
+
+
+@pytest.mark.parametrize('transport', ['udp', 'shm'])
+def test_dds_transport_udp_maps_no_shared_memory(tmp_path, transport):
+    # udp (default): every process on UDP over 127.0.0.1 (<out>/fastdds.xml), none maps a
+    # /dev/shm/fastrtps_* port or segment; shm: Fast DDS's defaults, every process does
+    out = tmp_path / transport
+    args = [*SHORT, '--duration', '30', '--no-record', '--layout', 'vehicle', '--out', str(out)]
+    if transport == 'shm':
+        args += ['--dds-transport', 'shm']
+    proc = _start(args, tmp_path, transport)
+    _wait_text(proc, r'nodes ready after')
+    pids = set(_pids(out).values())
+    users = _shm_maps(pids)
+    assert _finish(proc) == 0, proc.describe()
+    assert len(pids) == 5
+    if transport == 'udp':
+        assert users == set(), 'processes that map Fast DDS shared memory'
+        xml = (out / 'fastdds.xml').read_text()
+        assert '<maxInitialPeersRange>21</maxInitialPeersRange>' in xml    # 5 + 16
+        assert '<useBuiltinTransports>false</useBuiltinTransports>' in xml
+    else:
+        assert users == pids and not (out / 'fastdds.xml').exists()

@@ -54,7 +54,8 @@ Usage::
 
     bench [--scenario scenario1] [--vehicles 3 9 30] [--layouts process vehicle single]
           [--floor 3 9] [--steps 3:300:900 9:200:600 30:100:300]
-          [--single-run process:30] [--start-timeout 120] [--out bench/graph.json]
+          [--single-run process:30] [--start-timeout 120] [--dds-transport udp|shm]
+          [--out bench/graph.json]
           [--sweep-only]
 
 A progress line per configuration goes to stderr; the results to ``--out`` (JSON) and a
@@ -307,14 +308,14 @@ def _settle() -> float:
 
 
 def launcher_run(scenario: str, n: int, steps: int, dt: float, layout: str,
-                 extra_params: Path, start_timeout: float) -> dict:
+                 extra_params: Path, start_timeout: float, transport: str = 'udp') -> dict:
     """Run the launcher once; return ``status``, ``run_s``, ``ready_s``, ``peak_rss_MiB``."""
     ws = _workspace()
     with tempfile.TemporaryDirectory(prefix='auv-bench-') as tmp:
         cmd = [sys.executable, '-m', 'auv_bringup.launcher', scenario, '--vehicles', str(n),
                '--duration', f'{steps * dt:.6g}', '--layout', layout, '--out', tmp,
                '--no-record', '--no-analysis', '--probe-time', '0',
-               '--extra-params', str(extra_params)]
+               '--extra-params', str(extra_params), '--dds-transport', transport]
         proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
                                 text=True, cwd=str(ws))
         with RssSampler(proc.pid) as rss:
@@ -344,14 +345,14 @@ def launcher_run(scenario: str, n: int, steps: int, dt: float, layout: str,
                 'stop': stopped_badly, **rss.totals()}
 
 
-def floor_run(n: int, steps: int, domain_id: int) -> dict:
+def floor_run(n: int, steps: int, domain_id: int, transport: str = 'udp') -> dict:
     """Run the no-math floor once on ``domain_id``; the same fields as :func:`launcher_run`."""
     env = dict(os.environ, ROS_DOMAIN_ID=str(domain_id),
                ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
     env.pop('ROS_STATIC_PEERS', None)
     with RssSampler(os.getpid()) as rss:
         try:
-            r = bench_floor.run_floor(n, steps, env=env)
+            r = bench_floor.run_floor(n, steps, env=env, transport=transport)
         except RuntimeError as exc:
             return {'status': 'failed', 'why': str(exc)}
     return {'status': 'ok', 'run_s': r['run_s'], 'ready_s': r['ready_s'],
@@ -428,6 +429,9 @@ def main(argv=None) -> int:
                     help='LAYOUT:N configurations measured by one run (not marginal)')
     ap.add_argument('--start-timeout', type=float, default=START_TIMEOUT,
                     help='s a graph may take to be all ready (else: not ready, in the table)')
+    ap.add_argument('--dds-transport', default='udp', choices=('udp', 'shm'),
+                    help="every graph's and the floor's DDS transport (the launcher's "
+                         '--dds-transport; default udp)')
     ap.add_argument('--out', default='bench/graph.json')
     ap.add_argument('--sweep-only', action='store_true',
                     help='measure nothing here (make bench then runs only the sweep bench)')
@@ -445,7 +449,7 @@ def main(argv=None) -> int:
     dt = sc.dt
     results = {'date_utc': datetime.datetime.now(datetime.timezone.utc).strftime(
         '%Y-%m-%d %H:%M'), 'scenario': args.scenario, 'dt_s': dt,
-        'machine_before': _machine(), 'targets': {
+        'machine_before': _machine(), 'dds_transport': args.dds_transport, 'targets': {
             'vehicle_vs_floor_9': TARGET_VS_FLOOR, 'cost_30_vs_3': TARGET_COST_RATIO}}
     r = run(sc)
     results['runner'] = {'vehicles': sc.n_vehicles, 'steps': sc.n_steps,
@@ -467,7 +471,7 @@ def main(argv=None) -> int:
             load = _settle()
             _progress(f'node graph, {lay} layout, {n} vehicles ...')
             row = measure(lambda s: launcher_run(args.scenario, n, s, dt, lay, extra,
-                                                 args.start_timeout),
+                                                 args.start_timeout, args.dds_transport),
                           n, steps_for(n, table), dt, (lay, n) in once)
             row.update(layout=lay, processes=processes_of(lay, n),
                        deliveries_per_step=deliveries_per_step(n), load_before=load)
@@ -489,8 +493,8 @@ def main(argv=None) -> int:
             for n in args.floor:
                 load = _settle()
                 _progress(f'no-math floor, {n} vehicles ...')
-                row = measure(lambda s: floor_run(n, s, claim.id), n, steps_for(n, table),
-                              dt, False)
+                row = measure(lambda s: floor_run(n, s, claim.id, args.dds_transport), n,
+                              steps_for(n, table), dt, False)
                 plan = bench_floor.floor_plan(n)
                 row.update(layout='floor', processes=len(plan),
                            deliveries_per_step=bench_floor.packet_deliveries(plan),

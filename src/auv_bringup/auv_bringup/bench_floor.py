@@ -64,6 +64,8 @@ import sys
 import tempfile
 import time
 
+from auv_common.ros.transport import transport_env
+
 __all__ = ['Role', 'floor_plan', 'readers', 'packet_deliveries', 'channel_deliveries',
            'run_floor', 'DT_S']
 
@@ -349,11 +351,12 @@ def _stop(procs, timeout: float = 5.0) -> None:
 
 
 def run_floor(n: int, steps: int, out: Path | None = None, env: dict | None = None,
-              timeout: float = 600.0, on_start=None) -> dict:
+              timeout: float = 600.0, on_start=None, transport: str = 'udp') -> dict:
     """
     Run the floor graph of ``n`` vehicles for ``steps`` steps as real processes.
 
-    ``env``: the environment of the processes (the caller's ``ROS_DOMAIN_ID``).  Returns
+    ``env``: the environment of the processes (the caller's ``ROS_DOMAIN_ID``);
+    ``transport``: the DDS transport, as the launcher's ``--dds-transport``.  Returns
     ``wall_s`` (start of the first process to the clock's DONE), ``ready_s`` (to the
     clock's start), ``run_s`` (the clock's own lockstep time), ``processes``.
     ``on_start(pids)`` is called once every process is started.  Raises RuntimeError
@@ -369,6 +372,7 @@ def run_floor(n: int, steps: int, out: Path | None = None, env: dict | None = No
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     env = dict(os.environ if env is None else env, PYTHONUNBUFFERED='1')
+    env = transport_env(env, transport, out, len(plan))     # as the launcher's processes
     procs, logs = [], []
     t0 = time.monotonic()
     try:

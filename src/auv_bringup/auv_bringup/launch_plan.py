@@ -45,6 +45,7 @@ PROG = 'run_formation'
 LAYOUTS = ('process', 'vehicle', 'single')
 MODES = ('lockstep', 'realtime')
 EXECUTORS = ('events', 'single')
+TRANSPORTS = ('udp', 'shm')             # auv_common.ros.transport.TRANSPORTS
 PLANTS = ('seed', 'coupled', 'fossen')
 # Fast DDS accepts ROS_DOMAIN_ID 0..232 (port 7400 + 250 id + ... stays below 65536).  The
 # ROS 2 docs call 0..101 the safe range on Linux (above it a participant's ports may fall in
@@ -60,7 +61,7 @@ OK, FAILED, REFUSED, INTERRUPTED = 0, 1, 2, 130
 # What the launcher writes into --out (and what --overwrite removes again): nothing else
 # in the folder is touched.
 OUTPUTS = ('params.yaml', 'nodes.txt', 'run.json', 'launcher.yaml', 'processes.json',
-           'groups', 'logs', 'bag', 'analysis')
+           'fastdds.xml', 'groups', 'logs', 'bag', 'analysis')
 
 
 class LaunchError(Exception):
@@ -100,6 +101,7 @@ class Options:
     plant: str | None = None
     current: str | None = None
     keep_going: bool = False
+    dds_transport: str = 'udp'
 
 
 class _Parser(argparse.ArgumentParser):
@@ -143,6 +145,9 @@ def _parser() -> argparse.ArgumentParser:
     a('--no-record', action='store_true', help='do not start the MCAP recorder')
     a('--executor', metavar='E', help="events (default; rclpy's C++ EventsExecutor) | "
                                       'single')
+    a('--dds-transport', metavar='T',
+      help='udp (default): every process on UDP over 127.0.0.1 only, no shared memory '
+           '(profile <out>/fastdds.xml) | shm: Fast DDS defaults (shared memory + UDP)')
     a('--stop-timeout', metavar='S', help='seconds to wait after SIGINT and after SIGTERM '
                                           'before the next signal (default 10)')
     a('--drain-timeout', metavar='S',
@@ -297,7 +302,8 @@ def parse_options(argv: list[str]) -> Options:
             '--probe-time', ns.probe_time, lo=0.0, hi=60.0),
         extra_params=extra, analysis=not ns.no_analysis,
         plant=ns.plant, current=ns.current,
-        keep_going=ns.keep_going)
+        keep_going=ns.keep_going,
+        dds_transport=_choice('--dds-transport', ns.dds_transport, TRANSPORTS, 'udp'))
 
 
 def clock_linger(opts: Options) -> float:

@@ -56,6 +56,7 @@ import shutil
 import signal
 import subprocess
 import sys
+import tempfile
 import time
 
 from auv_bringup.launch_plan import (
@@ -64,10 +65,12 @@ from auv_bringup.launch_plan import (
     OK, Options, OUTPUTS, parse_options, plan_processes, ProcOutcome, PROG, REFUSED,
     RunState, verdict)
 from auv_bringup.process_groups import become_subreaper, ProcessTable
+from auv_common.ros.transport import transport_env
 import yaml
 
 COMPONENT_GROUP = 'auv_common.components'
 TICK = 0.1                      # s between two rounds of the watch loop
+PROBE_PARTICIPANTS = 256        # peer ids the probe looks at (a 30-vehicle process graph: 94)
 
 
 def _say(line: str) -> None:
@@ -150,6 +153,7 @@ class Launcher:
         self.interrupts = 0
         self._seen_interrupts = 0
         self.use_ros2 = shutil.which('ros2') is not None
+        self._probe_dir = None          # the probe's transport profile (deleted after it)
 
     # ---- signals -----------------------------------------------------------------------
     def _on_signal(self, signum, _frame) -> None:
@@ -229,6 +233,11 @@ class Launcher:
         env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST',
                    ROS_DOMAIN_ID=str(domain_id))
         env.pop('ROS_STATIC_PEERS', None)
+        if self._probe_dir is None:
+            self._probe_dir = tempfile.TemporaryDirectory(prefix='auv-probe-')
+        # the probe looks for any graph on the domain: room for the largest one
+        env = transport_env(env, self.opts.dds_transport, Path(self._probe_dir.name),
+                            PROBE_PARTICIPANTS)
         return subprocess.Popen(
             [sys.executable, '-m', 'auv_bringup.graph_probe_node', str(domain_id),
              f'{self.opts.probe_time:g}'], stdin=subprocess.DEVNULL, stdout=subprocess.PIPE,
@@ -239,6 +248,9 @@ class Launcher:
         if probe is None:
             return []
         out, err = probe.communicate()
+        if self._probe_dir is not None:
+            self._probe_dir.cleanup()
+            self._probe_dir = None
         try:
             seen = json.loads(out.strip().splitlines()[-1])
         except (ValueError, IndexError):
@@ -349,7 +361,8 @@ class Launcher:
                    PYTHONUNBUFFERED='1', RCUTILS_COLORIZED_OUTPUT='0')
         if self.opts.executor:
             env['AUV_EXECUTOR'] = self.opts.executor
-        return env
+        # UDP on 127.0.0.1 (<out>/fastdds.xml) unless --dds-transport shm
+        return transport_env(env, self.opts.dds_transport, self.out, len(self.specs))
 
     # ---- 3.-5. the processes -----------------------------------------------------------
     def execute(self) -> int:
