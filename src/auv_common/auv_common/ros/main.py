@@ -32,9 +32,10 @@ Running graph nodes: the executor, ``main`` of one node, all nodes in one proces
   their lockstep inputs in-process (:mod:`auv_common.ros.local_bus`).
 * Bounded teardown (:func:`bounded_teardown`): Fast DDS 2.14 can deadlock while a
   process destroys its endpoints (the main thread waits in
-  ``ResourceEvent::unregister_timer`` for its event thread, which waits for a writer lock;
-  seen at the stop of about 1 run in 4 of 33 processes at 30 vehicles).  The main thread
-  then holds the GIL, so neither a Python thread nor a Python signal handler can end it.
+  ``ResourceEvent::unregister_timer``; at the stop of 2 of 5 runs of 33 processes at 30
+  vehicles with shared memory).  The main thread is then blocked in C code, so a
+  Python signal handler never runs, and a Python thread cannot be relied on either
+  (pybind11 calls keep the GIL unless they release it).
   The teardown therefore runs under a ``SIGALRM`` timer whose handler is faulthandler's
   (C: it prints every thread's Python stack to stderr) chained to the default action: the
   process ends *killed by SIGALRM* ``TEARDOWN_TIMEOUT_S`` after its teardown began, which
