@@ -33,7 +33,7 @@ or DDS lives here, so it is tested without either:
 from __future__ import annotations
 
 import argparse
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 import math
 from pathlib import Path
 import re
@@ -93,7 +93,7 @@ class Options:
     record: bool = True
     layout: str = 'process'
     executor: str | None = None
-    stop_timeout: float = 10.0
+    stop_timeout: float | None = None     # None: resolve_stop_timeout (from the processes)
     drain_timeout: float = 120.0
     probe_time: float = 3.0
     extra_params: str | None = None
@@ -149,7 +149,8 @@ def _parser() -> argparse.ArgumentParser:
       help='udp (default): every process on UDP over 127.0.0.1 only, no shared memory '
            '(profile <out>/fastdds.xml) | shm: Fast DDS defaults (shared memory + UDP)')
     a('--stop-timeout', metavar='S', help='seconds to wait after SIGINT and after SIGTERM '
-                                          'before the next signal (default 10)')
+                                          'before the next signal (default 10, or 0.25 per '
+                                          'process when more)')
     a('--drain-timeout', metavar='S',
       help='lockstep + recorder: seconds to wait, once the clock is done, for the recorder '
            'to hold every step before the graph is stopped (default 120)')
@@ -294,7 +295,7 @@ def parse_options(argv: list[str]) -> Options:
                                                               0, DOMAIN_MAX),
         record=not ns.no_record, layout=layout or 'process',
         executor=_choice('--executor', ns.executor, EXECUTORS, None),
-        stop_timeout=10.0 if ns.stop_timeout is None else parse_float(
+        stop_timeout=None if ns.stop_timeout is None else parse_float(
             '--stop-timeout', ns.stop_timeout, lo=0.0, hi=600.0),
         drain_timeout=120.0 if ns.drain_timeout is None else parse_float(
             '--drain-timeout', ns.drain_timeout, lo=0.0, hi=3600.0),
@@ -306,13 +307,36 @@ def parse_options(argv: list[str]) -> Options:
         dds_transport=_choice('--dds-transport', ns.dds_transport, TRANSPORTS, 'udp'))
 
 
+STOP_TIMEOUT_S = 10.0           # --stop-timeout's floor
+STOP_S_PER_PROCESS = 0.25       # ... and what it grows by per process (93 processes: 23 s)
+
+
+def resolve_stop_timeout(opts: Options, processes: int) -> Options:
+    """
+    Return ``opts`` with ``stop_timeout`` set: the user's, else 10 s or 0.25 s per process.
+
+    Stopping 93 processes on 2 cores took over 10 s here (every participant that leaves
+    makes every other one drop its endpoints), so a fixed 10 s SIGTERMed processes that
+    were only slow.
+    """
+    if opts.stop_timeout is not None:
+        return opts
+    return replace(opts, stop_timeout=max(STOP_TIMEOUT_S, STOP_S_PER_PROCESS * processes))
+
+
+def teardown_timeout(opts: Options) -> float:
+    """Return the s a stopped process's DDS teardown may take: 2 s under --stop-timeout."""
+    return max(1.0, float(opts.stop_timeout) - 2.0)
+
+
 def clock_linger(opts: Options) -> float:
     """
     Return the s the clock stays up after done: longer than the launcher can need.
 
     The launcher stops the clock; it only leaves by itself when the launcher is gone.
     """
-    return opts.drain_timeout + 2.0 * opts.stop_timeout + 30.0
+    stop = STOP_TIMEOUT_S if opts.stop_timeout is None else opts.stop_timeout
+    return opts.drain_timeout + 2.0 * stop + 30.0
 
 
 # ---- the output folder -----------------------------------------------------------------
@@ -646,9 +670,10 @@ def verdict(state: RunState) -> tuple[int, list[str]]:
     hung = [p for p in others if state.done and p.teardown_hung]
     if hung:
         lines.append('warning: the DDS teardown of ' + _listed(
-            hung, lambda p: p.spec.describe()) + ' hung after the run was done (a Fast DDS '
-            'endpoint-destruction deadlock) and its teardown watchdog ended it (killed by '
-            "SIGALRM; every thread's stack is in its log); its work was complete")
+            hung, lambda p: p.spec.describe()) + ' did not finish after the run was done '
+            '(a Fast DDS endpoint-destruction deadlock, or a very slow stop) and its '
+            "teardown watchdog ended it (killed by SIGALRM; every thread's stack is in its "
+            'log); its work was complete')
     unclean = [p for p in others if not p.lost and p.code != 0 and p not in hung]
     if len(unclean) <= 3:
         for p in unclean:

@@ -63,7 +63,7 @@ from auv_bringup.launch_plan import (
     check_out_dir, clock_linger, command, default_out, describe_code, estimate_capacity,
     group_file_text, HelpRequested, INTERRUPTED, last_line, LaunchError, mem_available_kb,
     OK, Options, OUTPUTS, parse_options, plan_processes, ProcOutcome, PROG, REFUSED,
-    RunState, verdict)
+    resolve_stop_timeout, RunState, teardown_timeout, verdict)
 from auv_bringup.process_groups import become_subreaper, ProcessTable
 from auv_common.ros.transport import transport_env
 import yaml
@@ -275,6 +275,7 @@ class Launcher:
         self.nodes = graph_nodes(self.sc.n_vehicles, o.record)
         self.components = components()
         self.specs = plan_processes(self.nodes, o.layout, self.components)
+        self.opts = resolve_stop_timeout(o, len(self.specs))
         for s in self.specs:
             for pkg, exe in ({(n.package, n.executable) for n in s.nodes} if not s.container
                              else {('auv_common', 'graph_container')}):
@@ -361,6 +362,8 @@ class Launcher:
                    PYTHONUNBUFFERED='1', RCUTILS_COLORIZED_OUTPUT='0')
         if self.opts.executor:
             env['AUV_EXECUTOR'] = self.opts.executor
+        # a stopped process's DDS teardown ends before the next signal comes
+        env['AUV_TEARDOWN_TIMEOUT_S'] = f'{teardown_timeout(self.opts):g}'
         # UDP on 127.0.0.1 (<out>/fastdds.xml) unless --dds-transport shm
         return transport_env(env, self.opts.dds_transport, self.out, len(self.specs))
 
@@ -558,7 +561,7 @@ def main(argv=None) -> int:
     try:
         return launcher.execute()
     except BaseException:
-        launcher.table.stop(timeout=min(launcher.opts.stop_timeout, 3.0))
+        launcher.table.stop(timeout=min(launcher.opts.stop_timeout or 3.0, 3.0))
         launcher.table.kill_leftovers()
         raise
     finally:

@@ -20,7 +20,8 @@ from auv_bringup.graph_params import graph_nodes
 from auv_bringup.launch_plan import (
     Capacity, check_out_dir, clock_linger, command, default_out, estimate_capacity,
     estimate_mb, FAILED, INTERRUPTED, last_line, LaunchError, mem_available_kb, OK, Options,
-    parse_options, plan_processes, ProcOutcome, RunState, verdict)
+    parse_options, plan_processes, ProcOutcome, resolve_stop_timeout, RunState,
+    teardown_timeout, verdict)
 import pytest
 
 COMPONENTS = {'dynamics_sim', 'lq_controller', 'formation_planner', 'target_sim',
@@ -200,12 +201,25 @@ def test_verdict_of_a_teardown_that_hung_after_the_run():
     assert code == OK and len(lines) == 1, lines
     assert lines[0].startswith('warning: the DDS teardown of process auv1 (') and \
         'killed by SIGALRM' in lines[0] and 'its work was complete' in lines[0]
+    assert 'did not finish after the run was done' in lines[0]
     # the same end before the run was done, or killed by another signal: a failure
     assert verdict(RunState(procs=st.procs))[0] == FAILED
     st.procs[1] = ProcOutcome(specs[1], -signal.SIGKILL)
     assert verdict(st)[0] == FAILED
     early = RunState(done=True, first_failure=ProcOutcome(specs[1], alarm, early=True))
     assert verdict(early)[0] == FAILED
+
+
+def test_stop_timeout_grows_with_the_processes():
+    o = parse_options([])
+    assert o.stop_timeout is None and clock_linger(o) == o.drain_timeout + 2 * 10.0 + 30.0
+    assert resolve_stop_timeout(o, 12).stop_timeout == 10.0
+    assert resolve_stop_timeout(o, 93).stop_timeout == 23.25
+    mine = parse_options(['--stop-timeout', '4'])
+    assert resolve_stop_timeout(mine, 93).stop_timeout == 4.0
+    assert teardown_timeout(resolve_stop_timeout(o, 93)) == 21.25
+    assert teardown_timeout(mine) == 2.0 and teardown_timeout(parse_options(
+        ['--stop-timeout', '0.5'])) == 1.0
 
 
 def test_verdict_of_a_large_failed_run_stays_short():

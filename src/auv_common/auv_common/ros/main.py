@@ -72,12 +72,17 @@ def bounded_teardown(seconds: float | None = None):
     """
     Run the ``with`` body (destroy nodes, shut rclpy down) for at most ``seconds``.
 
+    ``seconds`` None: ``AUV_TEARDOWN_TIMEOUT_S`` (the launcher sets it 2 s under its
+    ``--stop-timeout``), else :data:`TEARDOWN_TIMEOUT_S`.
+
     Past that, a ``SIGALRM`` prints the Python stack of every thread to stderr and ends
     the process with the default action of the signal (killed by SIGALRM); see the
     module docstring for why a Python-level timeout cannot do this.  ``seconds`` <= 0:
     no bound.  The timer and the handler are removed when the body returns.
     """
-    seconds = TEARDOWN_TIMEOUT_S if seconds is None else float(seconds)
+    if seconds is None:
+        seconds = float(os.environ.get('AUV_TEARDOWN_TIMEOUT_S') or TEARDOWN_TIMEOUT_S)
+    seconds = float(seconds)
     if seconds <= 0:
         yield
         return
@@ -187,6 +192,20 @@ def _spin(nodes: Sequence, until: Iterable | None = None) -> int:
         pr.dump_stats(os.path.join(folder, nodes[0].fqn.strip('/').replace('/', '_') + '.prof'))
 
 
+def _shutdown_rclpy() -> None:
+    """
+    Shut rclpy down and destroy its context (the DDS participant) now.
+
+    Left to the interpreter's exit, the participant is destroyed during finalization,
+    outside :func:`bounded_teardown`; when 93 processes left at once, 35 of them were
+    still there 10 s after SIGINT and the launcher's SIGTERM killed them (killed by
+    SIGTERM, exit 1).
+    """
+    rclpy.try_shutdown()
+    from rclpy.utilities import get_default_context
+    get_default_context().destroy()
+
+
 def main_for(factory: Callable[[], object], args=None) -> int:
     """Jazzy-style main of one node: init, spin, clean exit; FATAL line + 2 on bad params."""
     init_without_signal_handlers(args)
@@ -205,7 +224,7 @@ def main_for(factory: Callable[[], object], args=None) -> int:
         with bounded_teardown():
             if node is not None:
                 node.destroy_node()
-            rclpy.try_shutdown()
+            _shutdown_rclpy()
     return code
 
 
@@ -267,7 +286,7 @@ def container_main(argv: Sequence[str] | None = None) -> int:
             for n in nodes:
                 n.destroy_node()
             close_bus()
-            rclpy.try_shutdown()
+            _shutdown_rclpy()
     return code
 
 
