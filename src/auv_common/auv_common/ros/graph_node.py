@@ -65,6 +65,7 @@ from auv_common.ros.qos import (DIAG_QOS, LATCHED_QOS, LOCKSTEP_PUB_QOS,  # noqa
                                 LOCKSTEP_QOS, READY_READER_QOS)
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rclpy.clock import Clock, ClockType
+from rclpy.duration import Duration
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.publisher import Publisher
@@ -84,6 +85,7 @@ READY_POLL_S = 0.02             # wall s between endpoint-match checks at start-
 PENDING_POLL_S = 0.05           # wall s between graph look-ups of a publisher not named yet
 EXIT_UNTRUSTED = 3              # exit code of a lockstep node that saw a foreign publisher
 HALT_LINGER_S = 0.5             # wall s a halted node stays up so its last messages get out
+HALT_ACK_S = 3.0                # ... and at most this long for their acknowledgements
 _UNKNOWN_NAMES = ('', '_NODE_NAME_UNKNOWN_')
 
 
@@ -490,7 +492,16 @@ class GraphNode(Node):
         except Exception:               # noqa: BLE001 - shutting down
             pass
         # exit a little later: the last /diagnostics (and the clock's status) get delivered
-        self.create_timer(HALT_LINGER_S, lambda: self.finish(code), clock=self._steady)
+        self.create_timer(HALT_LINGER_S, lambda: self._finish_halted(code), clock=self._steady)
+
+    def _finish_halted(self, code: int) -> None:
+        # a reliable sample lost on a loaded machine is only repaired at the next heartbeat:
+        # wait (bounded) until every reader has acknowledged the last /diagnostics
+        try:
+            self._diag_pub.wait_for_all_acked(Duration(seconds=HALT_ACK_S))
+        except Exception:               # noqa: BLE001 - shutting down
+            pass
+        self.finish(code)
 
     def on_halt(self, text: str) -> None:
         """Run when the node stops (hook, :meth:`halt`)."""
