@@ -82,6 +82,7 @@ from auv_bringup.runner import run
 from auv_bringup.scenario import load_scenario
 from auv_common.core import domains
 from auv_common.core import topics as T
+from auv_common.ros.transport import TRANSPORTS
 
 LAYOUTS = ('process', 'vehicle', 'single')
 DEFAULT_STEPS = ('3:300:900', '9:200:600', '30:100:300')
@@ -429,7 +430,7 @@ def main(argv=None) -> int:
                     help='LAYOUT:N configurations measured by one run (not marginal)')
     ap.add_argument('--start-timeout', type=float, default=START_TIMEOUT,
                     help='s a graph may take to be all ready (else: not ready, in the table)')
-    ap.add_argument('--dds-transport', default='udp', choices=('udp', 'shm'),
+    ap.add_argument('--dds-transport', default='udp', choices=TRANSPORTS,
                     help="every graph's and the floor's DDS transport (the launcher's "
                          '--dds-transport; default udp)')
     ap.add_argument('--out', default='bench/graph.json')

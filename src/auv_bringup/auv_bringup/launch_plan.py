@@ -40,12 +40,12 @@ import re
 import signal
 
 from auv_bringup.graph_params import NodeEntry, RECORDER
+from auv_common.ros.transport import TRANSPORTS
 
 PROG = 'run_formation'
 LAYOUTS = ('process', 'vehicle', 'single')
 MODES = ('lockstep', 'realtime')
 EXECUTORS = ('events', 'single')
-TRANSPORTS = ('udp', 'shm')             # auv_common.ros.transport.TRANSPORTS
 PLANTS = ('seed', 'coupled', 'fossen')
 # Fast DDS accepts ROS_DOMAIN_ID 0..232 (port 7400 + 250 id + ... stays below 65536).  The
 # ROS 2 docs call 0..101 the safe range on Linux (above it a participant's ports may fall in
