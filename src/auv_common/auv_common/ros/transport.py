@@ -32,8 +32,9 @@ default is 4, and a 30-vehicle graph has up to 94 participants).  The profile is
 the localhost-only discovery range, so those processes run with
 ``ROS_AUTOMATIC_DISCOVERY_RANGE=SYSTEM_DEFAULT`` ("leave the middleware's settings"):
 with ``LOCALHOST`` rmw_fastrtps still creates a shared-memory segment per participant.
-No file in ``/dev/shm``, no inter-process lock.  Nodes started without the profile (a
-``ros2 topic echo``, Foxglove) still discover the run's nodes over UDP on localhost.
+No file in ``/dev/shm``, no inter-process lock.  Nodes started without the profile
+(LOCALHOST and Fast DDS's defaults, as ``ros2 topic echo`` runs) and the run's nodes
+find each other over UDP on localhost: checked both ways with an rclpy talker and listener.
 Discovery stays on this machine (only 127.0.0.1 is used) and the domain id still
 separates runs.  Measured here at 9 vehicles, vehicle layout: 13.7 ms per step against
 14.0 to 15.7 ms in three runs with shared memory: no cost.  A user's own
