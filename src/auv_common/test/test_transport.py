@@ -17,7 +17,7 @@
 import xml.etree.ElementTree as ET
 
 from auv_common.ros.transport import (
-    localhost_udp_profile, PEER_MARGIN, PROFILE_ENV, transport_env)
+    HEARTBEAT_PERIOD_NS, localhost_udp_profile, PEER_MARGIN, PROFILE_ENV, transport_env)
 import pytest
 
 NS = {'f': 'http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles'}
@@ -39,6 +39,11 @@ def test_profile_is_udp_on_localhost_only_with_the_peer_range():
                  'f:defaultUnicastLocatorList'):
         addrs = [a.text for a in rtps.findall(f'{path}/f:locator/f:udpv4/f:address', NS)]
         assert addrs == ['127.0.0.1'], path
+    writer = root.find('f:profiles/f:data_writer', NS)
+    assert writer.get('is_default_profile') == 'true'
+    hb = writer.find('f:times/f:heartbeatPeriod', NS)
+    assert (int(hb.find('f:sec', NS).text), int(hb.find('f:nanosec', NS).text)) == \
+        (0, HEARTBEAT_PERIOD_NS) == (0, 100_000_000)
     with pytest.raises(ValueError, match='participants: expected >= 1, found 0'):
         localhost_udp_profile(0)
 

@@ -40,6 +40,15 @@ separates runs.  Measured here at 9 vehicles, vehicle layout: 13.7 ms per step a
 14.0 to 15.7 ms in three runs with shared memory: no cost.  A user's own
 ``FASTRTPS_DEFAULT_PROFILES_FILE`` is left alone.
 
+The profile also sets the reliable writers' heartbeat period to 0.1 s (Fast DDS: 3 s).  A
+reader repairs a datagram the kernel dropped (a socket buffer that overflowed while the
+reader's process was starved) only when the next heartbeat asks it; until then every later
+sample of that writer waits behind the gap.  A writer that dies in between (a vehicle
+killed during a run) takes the repairs with it, and the recorder lost the vehicle's last
+100 to 331 steps on a loaded machine.  ``test_transport_dds.py``: a reader that was stopped
+while 3.2 MB arrived got 12 of 400 samples with the 3 s period and all 400 with 0.1 s.
+No cost measured at 9 vehicles (12.5 ms per step against 12.0 and 12.8 without it).
+
 Pure (no rclpy): the launcher and the benchmark call it before any process starts.
 """
 
@@ -48,12 +57,13 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
-__all__ = ['TRANSPORTS', 'PROFILE_ENV', 'PEER_MARGIN', 'localhost_udp_profile',
-           'transport_env']
+__all__ = ['TRANSPORTS', 'PROFILE_ENV', 'PEER_MARGIN', 'HEARTBEAT_PERIOD_NS',
+           'localhost_udp_profile', 'transport_env']
 
 TRANSPORTS = ('udp', 'shm')
 PROFILE_ENV = 'FASTRTPS_DEFAULT_PROFILES_FILE'      # Fast DDS 2.x (Jazzy)
 PEER_MARGIN = 16        # participant ids beyond the run's own: ros2 CLI, Foxglove, a probe
+HEARTBEAT_PERIOD_NS = 100_000_000   # reliable writers' periodic heartbeat (Fast DDS: 3 s)
 
 
 def localhost_udp_profile(participants: int) -> str:
@@ -84,6 +94,11 @@ def localhost_udp_profile(participants: int) -> str:
         <useBuiltinTransports>false</useBuiltinTransports>
       </rtps>
     </participant>
+    <data_writer profile_name="auv_writer" is_default_profile="true">
+      <times>
+        <heartbeatPeriod><sec>0</sec><nanosec>{HEARTBEAT_PERIOD_NS}</nanosec></heartbeatPeriod>
+      </times>
+    </data_writer>
   </profiles>
 </dds>
 """
