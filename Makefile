@@ -54,8 +54,10 @@ sweep: $(BUILD_STAMP)
 	$(ENV) && auv sweep $(ARGS)
 
 # The whole test suite: unit tests of the pure core and the real-process node tests.
+# Two pytest-xdist workers: one runs the node-graph tests one after the other, the other
+# every other test file (auv_common.testing.lanes).  PYTEST_ARGS='-n 0': one process.
 test: $(BUILD_STAMP)
-	$(ENV) && python -m pytest $(PYTEST_ARGS)
+	$(ENV) && python -m pytest -n 2 --dist loadfile $(PYTEST_ARGS)
 
 bench: $(BUILD_STAMP)
 	$(ENV) && python -m auv_bringup.bench $(ARGS) && python -m auv_sweep.bench --out bench/sweep.json

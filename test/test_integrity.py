@@ -37,6 +37,8 @@ from graph_fixtures import GraphRun, write_params  # noqa: E402
 from proc_utils import start_process, stop_process  # noqa: E402
 import pytest  # noqa: E402
 
+pytestmark = pytest.mark.graph
+
 HERE = Path(__file__).resolve().parent
 N_VEH = 2
 EXIT_UNTRUSTED = 3

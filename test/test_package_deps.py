@@ -62,6 +62,7 @@ KEYS = {
     'distributed': 'python3-distributed',
     'tqdm': 'python3-tqdm',
     'pytest': 'python3-pytest',
+    'xdist': 'python3-pytest-xdist',
     'psutil': 'python3-psutil',
     'zstandard': 'python3-zstandard',
     **{name: name for name in (

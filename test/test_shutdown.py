@@ -33,6 +33,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))    # importlib mode: he
 from graph_fixtures import GraphRun, write_params  # noqa: E402
 import pytest  # noqa: E402
 
+pytestmark = pytest.mark.graph
+
 ROUNDS = 3
 
 

@@ -19,6 +19,8 @@
   <test_depend>ament_flake8</test_depend>
   <test_depend>ament_pep257</test_depend>
   <test_depend>python3-pytest</test_depend>
+  <!-- make test's two lanes (auv_common.testing.lanes, loaded only under pytest-xdist) -->
+  <test_depend>python3-pytest-xdist</test_depend>
   <test_depend>auv_interfaces</test_depend>
   <test_depend>tf2_msgs</test_depend>
   <!-- the acoustic codec tests also read the bag schema text of the bag package; not

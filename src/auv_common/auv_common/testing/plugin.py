@@ -19,6 +19,10 @@ Registered as a ``pytest11`` entry point of auv_common (``setup.py``), so any py
 a sourced workspace loads it: ``make test`` from the root and ``colcon test`` per package
 alike.  ``-p no:auv_dds_isolation`` turns it off.  Tests that start a node graph take a
 fresh domain each from :func:`auv_common.testing.domains.unique_domain_id`.
+
+Under pytest-xdist with ``--dist loadfile`` (``make test`` runs ``-n 2 --dist loadfile``)
+the plugin schedules the node-graph test files as one unit on one worker
+(:mod:`auv_common.testing.lanes`).
 """
 
 import os
@@ -38,3 +42,12 @@ def _isolated_dds():
     os.environ.setdefault('ROS_LOG_DIR', tempfile.mkdtemp(prefix='auv-roslog-'))
     os.environ.setdefault('MPLBACKEND', 'Agg')
     yield
+
+
+@pytest.hookimpl(tryfirst=True, optionalhook=True)      # a hook of pytest-xdist, if there
+def pytest_xdist_make_scheduler(config, log):
+    """Under ``--dist loadfile``: the node-graph test files in one lane (``lanes``)."""
+    if config.getvalue('dist') != 'loadfile':
+        return None
+    from auv_common.testing.lanes import GraphLaneScheduling
+    return GraphLaneScheduling(config, log)
