@@ -41,7 +41,7 @@ ALLOWED = {
     'target_sim': {'auv_common'},
     'auv_acomms': {'auv_common'},
     'auv_bag': {'auv_common'},
-    'auv_analysis': {'auv_common', 'auv_bag', 'formation_planner'},
+    'auv_analysis': {'auv_common', 'auv_bag', 'formation_planner', 'auv_acomms'},
     'auv_bringup': {'auv_common', 'auv_dynamics_sim', 'auv_lq_controller', 'formation_planner',
                     'target_sim', 'auv_acomms', 'auv_bag', 'auv_analysis'},
     'auv_sweep': {'auv_common', 'auv_bag', 'auv_analysis', 'auv_bringup', 'auv_dynamics_sim',

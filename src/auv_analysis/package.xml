@@ -12,6 +12,8 @@
   <!-- the graph's codecs and find_config (auv_analysis/_codecs.py; moving to auv_common) -->
   <!-- the acoustic packet codec and the formation slots -->
   <exec_depend>formation_planner</exec_depend>
+  <!-- the link counters' totals (metrics.link_metrics: channel.total_counters) -->
+  <exec_depend>auv_acomms</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
   <exec_depend>python3-yaml</exec_depend>

@@ -495,7 +495,7 @@ def formation_metrics(h: Histories, t: np.ndarray, t_start: float, lead_dev: np.
 
 def link_metrics(links: dict) -> dict:
     """``{'per_link': {'j->i': counters}, 'total': summed counters}``."""
-    from formation_planner.acomms import total_counters
+    from auv_acomms.channel import total_counters
     return {'per_link': {k: dict(v) for k, v in links.items()},
             'total': total_counters(links)}
 
