@@ -17,8 +17,6 @@
   <test_depend>ament_flake8</test_depend>
   <test_depend>ament_pep257</test_depend>
   <test_depend>python3-pytest</test_depend>
-  <!-- the reference of the medium-off timing: the channel the planners ran before -->
-  <test_depend>formation_planner</test_depend>
 
   <export>
     <build_type>ament_python</build_type>

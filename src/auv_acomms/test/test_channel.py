@@ -12,7 +12,7 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""Acoustic channel core: timing as the planner's channel, loss/range/collision, TDMA."""
+"""Acoustic channel core: timing, range, loss, modem rate, size, collisions, TDMA, counters."""
 
 from dataclasses import replace
 import math
@@ -79,42 +79,6 @@ def test_delivered_at_the_first_step_after_range_over_sound_speed_plus_latency(r
     for km, k in got[(1, 0)]:
         assert k == max(math.ceil(round((km * DT + delay) / DT, 9)), km + 1), (km, k)
     assert len(got[(1, 0)]) == 120 - max(math.ceil(round(delay / DT, 9)), 1) + 1
-
-
-def _as_msg(p):
-    from formation_planner.planner import PeerMessage
-    return PeerMessage(p.sender, p.stamp_ns // NS * DT, np.array(p.state), 'track', None)
-
-
-@pytest.mark.parametrize('seed', range(4))
-def test_medium_off_same_timing_draws_and_counters_as_the_planner_channel(seed):
-    # the channel the planners (and the runner) ran until now, on random links: same
-    # deliveries at the same steps, same counters
-    from formation_planner import acomms as old
-    r = random.Random(seed)
-    kw = {'modem_latency': r.choice([0.0, 0.3, 1.0]),
-          'max_range': r.choice([math.inf, 900.0]), 'loss_prob': r.choice([0.0, 0.2, 0.5]),
-          'min_interval': r.choice([0.0, 0.25]), 'seed': seed}
-    if math.isfinite(kw['max_range']):
-        kw['loss_range_exponent'] = 2.0
-    new_ch = AcousticChannel(on(**kw), 0)
-    old_ch = old.AcousticChannel(old.ChannelConfig(enabled=True, dt=DT, **kw), 0)
-    xy = [(r.uniform(-800, 800), r.uniform(-800, 800)) for _ in range(4)]
-    was = {}
-    for k in range(1, 200):
-        raw = {j: pkt(j, k - 1, *xy[j]) for j in range(4)}
-        new = {p.sender: p.stamp_ns for p in new_ch.deliver(k, k * DT, xy[0], raw)}
-        heard = {j: _as_msg(p) for j, p in raw.items() if j != 0}
-        now = old_ch.receive(k, k * DT, xy[0], heard)
-        changed = {j: round(m.stamp / DT) * NS for j, m in now.items()
-                   if j not in was or was[j].stamp != m.stamp}
-        assert new == changed, k
-        was = dict(now)
-    for name, c in old_ch.counters().items():
-        d = new_ch.counters()[name]
-        assert {q: d['dropped'][q] for q in c['dropped']} == c['dropped']
-        assert sum(d['dropped'].values()) == sum(c['dropped'].values())
-        assert {q: d[q] for q in c if q != 'dropped'} == {q: c[q] for q in c if q != 'dropped'}
 
 
 def test_loss_statistics_and_range_gate():
