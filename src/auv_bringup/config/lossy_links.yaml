@@ -54,7 +54,7 @@ sonar:
   bearing_noise_std_deg: 0.0
   p_detect: 1.0
   ping_interval: 1           # steps between pings
-acomms:                      # formation_planner.acomms, applied to what each planner hears
+acomms:                      # auv_acomms.channel, applied to what each planner hears
   enabled: true
   sound_speed: 1500.0        # m/s: propagation delay = range / sound_speed
   modem_latency: 2.0         # s, added to the propagation delay (chosen: issue 5)

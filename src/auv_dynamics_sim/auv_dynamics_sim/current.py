@@ -45,7 +45,7 @@ Determinism
 :meth:`CurrentField.current_at` depends only on the configuration and the step ``k``
 (``t_k = k dt``), never on the order or number of calls: the noise of sample ``j`` is
 drawn from a counter-based generator, ``numpy.random.default_rng((seed, 0xC0FFEE,
-j // 1024))`` block ``j % 1024`` (as :mod:`formation_planner.acomms` and
+j // 1024))`` block ``j % 1024`` (as :mod:`auv_acomms.channel` and
 :mod:`target_sim.sonar` draw theirs), and the samples are always built in order from
 ``j = 0``.  So the monolithic runner and every dynamics node of the graph, each holding
 its own :class:`CurrentField`, apply the same water at the same step.

@@ -41,8 +41,8 @@ Logic of one step
    heard anybody: without this every vehicle would take itself for the lead for one
    step; over a channel with latency the grace must cover the first delivery).
    Lost and late vehicles: the *age* of a peer is ``t - stamp`` of the latest message
-   heard from it (the caller, e.g. :class:`~formation_planner.acomms.AcousticChannel`,
-   keeps passing that message while nothing newer arrives).  ``age <= stale_timeout``:
+   heard from it (the caller -- the planner node, the monolithic runner -- keeps
+   passing that message while nothing newer arrives).  ``age <= stale_timeout``:
    fresh; ``stale_timeout < age <= peer_timeout``: stale -- still alive, its position
    extrapolated at constant velocity from its message (as always), event ``'lead j
    stale ...'`` / ``'vehicle j stale ...'``; ``age > peer_timeout`` (or a vehicle heard
