@@ -78,7 +78,8 @@ delivered at once, whatever the other fields, and :meth:`AcousticChannel.deliver
 returns exactly the packets passed to it (the very objects), so the runner's trajectories
 are bit for bit those without a channel.  With every medium option off (no ``bit_rate``,
 ``half_duplex``, ``tx_jitter`` or TDMA) a transmission starts at ``s`` and takes no time,
-6 does not apply, and a packet is due at ``s + r / sound_speed + modem_latency``.
+there is no overlap test (6), and a packet is due at ``s + r / sound_speed +
+modem_latency``.
 
 Counters per link ``'j->i'`` (:meth:`AcousticChannel.counters`): ``offered`` (packets
 seen), ``not_sent`` (modem interval, TDMA), ``sent`` (on the water), ``delivered``,
