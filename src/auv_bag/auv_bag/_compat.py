@@ -28,13 +28,19 @@ from auv_common.core.codecs import raw_stamp_ns
 from auv_common.core.params_spec import check_value, ParamSpec, validate_flat
 
 __all__ = ['ParamSpec', 'check_value', 'validate_flat', 'declare_specs', 'fatal_line',
-           'raw_stamp_ns', 'params_file_from_argv', 'bounded_teardown']
+           'raw_stamp_ns', 'params_file_from_argv', 'bounded_teardown', 'shutdown_rclpy']
 
 
 def bounded_teardown():
     """Return auv_common.ros.main's bounded teardown: a DDS teardown that cannot hang."""
     from auv_common.ros.main import bounded_teardown as bounded
     return bounded()
+
+
+def shutdown_rclpy() -> None:
+    """Shut rclpy down and destroy its context now (auv_common.ros.main's, as every node)."""
+    from auv_common.ros.main import shutdown_rclpy as shutdown
+    shutdown()
 
 
 def declare_specs(node, specs, source: str) -> dict:

@@ -43,7 +43,7 @@ import sys
 import time
 
 from auv_bag import schedule
-from auv_bag._compat import bounded_teardown, declare_specs, fatal_line
+from auv_bag._compat import bounded_teardown, declare_specs, fatal_line, shutdown_rclpy
 from auv_bag.base import BagError
 from auv_bag.params import build_player, cli_overrides, PLAYER_OPTIONS, PLAYER_SPECS
 from auv_bag.qos import is_latched, qos_from_dicts
@@ -317,7 +317,7 @@ def main(args=None) -> int:
         with bounded_teardown():
             if node is not None:
                 node.destroy_node()
-            rclpy.try_shutdown()
+            shutdown_rclpy()
     return code
 
 

@@ -50,7 +50,7 @@ import sys
 import time
 
 from auv_bag._compat import (
-    bounded_teardown, declare_specs, fatal_line, params_file_from_argv)
+    bounded_teardown, declare_specs, fatal_line, params_file_from_argv, shutdown_rclpy)
 from auv_bag.base import BagError
 from auv_bag.params import build_recorder, RECORDER_SPECS
 from auv_bag.qos import qos_to_dict, subscription_qos
@@ -340,7 +340,7 @@ def main(args=None) -> int:
             with bounded_teardown():           # the bag is closed: only DDS is left
                 if node is not None:
                     node.destroy_node()
-                rclpy.try_shutdown()
+                shutdown_rclpy()
     return code
 
 

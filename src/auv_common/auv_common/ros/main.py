@@ -192,7 +192,7 @@ def _spin(nodes: Sequence, until: Iterable | None = None) -> int:
         pr.dump_stats(os.path.join(folder, nodes[0].fqn.strip('/').replace('/', '_') + '.prof'))
 
 
-def _shutdown_rclpy() -> None:
+def shutdown_rclpy() -> None:
     """
     Shut rclpy down and destroy its context (the DDS participant) now.
 
@@ -224,7 +224,7 @@ def main_for(factory: Callable[[], object], args=None) -> int:
         with bounded_teardown():
             if node is not None:
                 node.destroy_node()
-            _shutdown_rclpy()
+            shutdown_rclpy()
     return code
 
 
@@ -286,7 +286,7 @@ def container_main(argv: Sequence[str] | None = None) -> int:
             for n in nodes:
                 n.destroy_node()
             close_bus()
-            _shutdown_rclpy()
+            shutdown_rclpy()
     return code
 
 
