@@ -24,7 +24,10 @@ Start the real node graph for a test, shaped like launch_testing (without launch
     # exit codes 0 (a node stopped by SIGINT exits 0) and no 'Traceback' in any output
 
 * Isolation: a fresh ``ROS_DOMAIN_ID`` (``conftest.unique_domain_id``) and
-  ``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST`` for the processes and the probe.
+  ``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST`` for the probe (this process).  The node
+  processes run on the launcher's transport (``transport='udp'``, the default: the
+  launcher's UDP profile, ``<log_dir>/fastdds.xml``, from ``auv_common.ros.transport``);
+  ``transport='shm'`` leaves Fast DDS's defaults and the test's own ``env``.
 * Ready: the probe subscribes to the topics it records, waits until each subscription sees
   its publisher, then reports ``/graph_test_probe`` on ``/sim/ready``; the sim clock is
   told (extra params file) to wait for it before ``t_0``, so nothing is missed.  The run
@@ -45,6 +48,7 @@ import threading
 import time
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
+from auv_common.ros.transport import transport_env  # noqa: E402
 from proc_utils import ros_env, start_process, stop_process, unique_domain_id  # noqa: E402
 import yaml  # noqa: E402
 
@@ -233,6 +237,9 @@ class GraphRun:
     stop_timeout : float
         Seconds each process has to exit after SIGINT before SIGKILL (a container of many
         nodes needs more).
+    transport : str
+        ``'udp'`` (default): the node processes on the launcher's UDP profile; ``'shm'``:
+        Fast DDS's defaults (with ``env``).
 
     """
 
@@ -240,7 +247,8 @@ class GraphRun:
                  extra_params: dict | None = None, probe: bool = True, linger: float = 60.0,
                  env: dict | None = None, start_timeout: float = 60.0,
                  skip: tuple = (), expect_codes: dict | None = None,
-                 wait_running: bool = True, stop_timeout: float = 5.0):
+                 wait_running: bool = True, stop_timeout: float = 5.0,
+                 transport: str = 'udp'):
         self.dir = Path(params_dir)
         self.log_dir = Path(log_dir)
         self.container = container
@@ -250,7 +258,11 @@ class GraphRun:
         self.n_steps = int(clock['n_steps'])
         self.dt = float(clock['dt'])
         self.domain_id = unique_domain_id()
-        self.env = ros_env(self.domain_id, **(env or {}))
+        self.log_dir.mkdir(parents=True, exist_ok=True)
+        n_nodes = sum(1 for line in (self.dir / 'nodes.txt').read_text().splitlines()
+                      if line.strip() and not line.startswith('#'))
+        self.env = transport_env(ros_env(self.domain_id, **(env or {})), transport,
+                                 self.log_dir, 1 if container else n_nodes)
         self.procs = []
         self.probe = Probe(self.domain_id, self.n_vehicles, self.dt) if probe else None
         extra = {k: dict(v) for k, v in (extra_params or {}).items()}
@@ -258,7 +270,6 @@ class GraphRun:
         ov.setdefault('extra_ready', ['/' + PROBE_NAME] if probe else [''])
         ov.setdefault('linger', float(linger))
         ov.setdefault('start_timeout', float(start_timeout))
-        self.log_dir.mkdir(parents=True, exist_ok=True)
         self.overrides = write_yaml(self.log_dir / 'overrides.yaml',
                                     {k: {'ros__parameters': v} for k, v in extra.items()})
         self.start_timeout = start_timeout

@@ -585,7 +585,8 @@ def test_vehicle_in_own_network_namespace(tmp_path, monkeypatch):
         g = NetnsGraphRun(params, tmp_path / 'g', ns=ns, inside=inside, probe=False,
                           inside_env={'ROS_STATIC_PEERS': host_ip}, wait_running=False,
                           linger=60.0, extra_params={'/sim_clock': {'extra_ready': ['/recorder']}},
-                          env=dict(common, ROS_STATIC_PEERS=ns_ip))
+                          env=dict(common, ROS_STATIC_PEERS=ns_ip),
+                          transport='shm')    # its own UDP settings: 127.0.0.1 stays home
         with g:
             _start_recorder(g)
             g.wait_for_clock_line('running', 70.0)
