@@ -259,10 +259,11 @@ class GraphRun:
         self.dt = float(clock['dt'])
         self.domain_id = unique_domain_id()
         self.log_dir.mkdir(parents=True, exist_ok=True)
-        n_nodes = sum(1 for line in (self.dir / 'nodes.txt').read_text().splitlines()
-                      if line.strip() and not line.startswith('#'))
+        rows = [line.split() for line in (self.dir / 'nodes.txt').read_text().splitlines()
+                if line.strip() and not line.startswith('#')]
+        self.rows = [r for r in rows if r[:2] != ['auv_bag', 'record']]
         self.env = transport_env(ros_env(self.domain_id, **(env or {})), transport,
-                                 self.log_dir, 1 if container else n_nodes)
+                                 self.log_dir, 1 if container else len(self.rows))
         self.procs = []
         self.probe = Probe(self.domain_id, self.n_vehicles, self.dt) if probe else None
         extra = {k: dict(v) for k, v in (extra_params or {}).items()}
@@ -293,16 +294,13 @@ class GraphRun:
         try:
             if self.probe is not None:
                 self.probe.start()
-            rows = [line.split() for line in (self.dir / 'nodes.txt').read_text().splitlines()
-                    if line.strip() and not line.startswith('#')]
-            rows = [r for r in rows if r[:2] != ['auv_bag', 'record']]
             if self.container:
                 cmd = [executable('auv_common', 'graph_container'),
                        str(self.dir / 'nodes.txt'), '--ros-args', '--params-file',
                        str(self.dir / 'params.yaml'), '--params-file', str(self.overrides)]
                 self.clock_proc = self._start(cmd, 'container')
             else:
-                for pkg, exe, ns, name in rows:
+                for pkg, exe, ns, name in self.rows:
                     label = name if ns == '/' else f'{ns.strip("/")}_{name}'
                     if label in self.skip:
                         continue
