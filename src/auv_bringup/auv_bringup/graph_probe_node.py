@@ -19,6 +19,11 @@ The launcher runs this before it starts anything (:mod:`auv_bringup.launcher`): 
 node on domain ``D`` (localhost discovery) collects the node names of the ROS graph for
 up to ``S`` seconds, ending early once ``/sim_clock`` answers, and prints them as one JSON
 list (fully qualified names) on stdout.  Exit 0; 2 on a bad argument.
+
+The list is printed before the DDS teardown, and the teardown is bounded
+(:func:`auv_common.ros.main.bounded_teardown`): a probe whose teardown hangs or crashes
+(Fast DDS) has still answered.  Once it did not: a launcher got neither a line nor an
+error from its probe, took the domain for free and started beside a running graph.
 """
 
 from __future__ import annotations
@@ -28,8 +33,14 @@ import sys
 import time
 
 
-def seen_nodes(domain_id: int, seconds: float, stop_at: str = '/sim_clock') -> list[str]:
-    """Fully qualified names of the nodes on ``domain_id`` seen within ``seconds``."""
+def seen_nodes(domain_id: int, seconds: float, stop_at: str = '/sim_clock',
+               report=None) -> list[str]:
+    """
+    Fully qualified names of the nodes on ``domain_id`` seen within ``seconds``.
+
+    ``report(names)``, when given, is called with them before the DDS teardown.
+    """
+    from auv_common.ros.main import bounded_teardown
     import rclpy
     from rclpy.context import Context
     from rclpy.signals import SignalHandlerOptions
@@ -49,10 +60,14 @@ def seen_nodes(domain_id: int, seconds: float, stop_at: str = '/sim_clock') -> l
                 if stop_at in names or time.monotonic() >= deadline:
                     break
                 time.sleep(0.05)
+            if report is not None:
+                report(sorted(names))
         finally:
-            node.destroy_node()
+            with bounded_teardown():
+                node.destroy_node()
     finally:
-        rclpy.try_shutdown(context=ctx)
+        with bounded_teardown():
+            rclpy.try_shutdown(context=ctx)
     return sorted(names)
 
 
@@ -65,7 +80,7 @@ def main(argv=None) -> int:
         print('usage: python -m auv_bringup.graph_probe_node DOMAIN_ID SECONDS',
               file=sys.stderr)
         return 2
-    print(json.dumps(seen_nodes(domain, seconds)), flush=True)
+    seen_nodes(domain, seconds, report=lambda names: print(json.dumps(names), flush=True))
     return 0
 
 

@@ -255,7 +255,7 @@ class Launcher:
             seen = json.loads(out.strip().splitlines()[-1])
         except (ValueError, IndexError):
             _say(f'warning: could not look for nodes on domain {self.claim.id}: '
-                 f'{last_line(err) or "no answer"}')
+                 f'{last_line(err) or "no answer"} (probe: {describe_code(probe.returncode)})')
             return []
         ours = {f for s in self.specs for f in s.fqns} | {'/sim_clock'}
         # the clock first: it is what makes a domain a running graph's
