@@ -319,14 +319,19 @@ class GraphRun:
         self.procs.append(p)
         return p
 
-    def failed_early(self):
-        """Return the processes that ended (other than the clock after a completed run)."""
-        return [p for p in self.procs if p.poll() is not None and p is not self.clock_proc]
+    def failed_early(self, victims=()):
+        """Return the processes that ended (other than the clock after a completed run).
 
-    def wait_for_clock_line(self, text: str, timeout: float) -> None:
+        ``victims``: labels of processes a test ended on purpose, left out.
+        """
+        return [p for p in self.procs if p.poll() is not None and p is not self.clock_proc
+                and p.name not in victims]
+
+    def wait_for_clock_line(self, text: str, timeout: float, victims=()) -> None:
+        """Wait for ``text`` from the clock; fail if another process (not a victim) ended."""
         deadline = time.monotonic() + timeout
         while text not in self.clock_proc.stdout_text():
-            early = self.failed_early()
+            early = self.failed_early(victims)
             if early or self.clock_proc.poll() is not None:
                 dead = early or [self.clock_proc]
                 raise AssertionError('graph process ended early:\n' + '\n'.join(

@@ -85,20 +85,9 @@ def _wait_sim_time(g, t, timeout=120.0):
         time.sleep(0.01)
 
 
-def _wait_clock_text(g, text, victims, timeout=120.0):
-    """Wait for ``text`` from the clock while the victims are dead (g would refuse)."""
-    deadline = time.monotonic() + timeout
-    while text not in g.clock_proc.stdout_text():
-        dead = [p for p in g.procs if p.poll() is not None and p.name not in victims]
-        assert not dead, 'graph process ended early:\n' + '\n'.join(
-            p.describe() for p in dead)
-        assert time.monotonic() < deadline, f'no {text!r}:\n' + g.clock_proc.describe()
-        time.sleep(0.05)
-
-
 def _wait_done(g, victims, timeout=120.0):
     """Wait for the clock's DONE line while the victims are dead (g.wait_done would refuse)."""
-    _wait_clock_text(g, 'DONE', victims, timeout)
+    g.wait_for_clock_line('DONE', timeout, victims)
     time.sleep(0.5)                     # the last messages may still be in flight
 
 
@@ -486,7 +475,7 @@ def test_restarted_controller_recovers(tmp_path):
                   expect_codes={'auv1_lq_controller': -signal.SIGKILL}) as g:
         _wait_sim_time(g, T_KILL)
         _kill(g, {'auv1_lq_controller'})
-        _wait_clock_text(g, 'auv1 is DOWN from step', {'auv1_lq_controller'})
+        g.wait_for_clock_line('auv1 is DOWN from step', 120.0, {'auv1_lq_controller'})
         g._start([executable('auv_lq_controller', 'lq_controller'),
                   *g._args('/auv1', 'lq_controller')], 'auv1_lq_controller_restarted')
         _wait_done(g, {'auv1_lq_controller'})

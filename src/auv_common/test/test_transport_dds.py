@@ -29,23 +29,13 @@ import sys
 import time
 
 from auv_common.ros.transport import transport_env
-from auv_common.testing.proc import ros_env, unique_domain_id
+from auv_common.testing.proc import ros_env, unique_domain_id, wait_for_output
 import pytest
 
 HERE = Path(__file__).resolve().parent
 COUNT, SIZE = 400, 8000         # 3.2 MB: 15 times the default 208 KiB socket buffer
 
 pytestmark = pytest.mark.graph
-
-
-def _wait_line(proc, text: str, timeout: float = 60.0) -> None:
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        if text in proc.stdout_text():
-            return
-        assert proc.poll() is None, proc.describe()
-        time.sleep(0.02)
-    pytest.fail(f'no {text!r} in {timeout} s: {proc.describe()}')
 
 
 def test_a_reader_that_fell_behind_gets_every_sample_of_a_writer_killed_soon_after(
@@ -57,12 +47,12 @@ def test_a_reader_that_fell_behind_gets_every_sample_of_a_writer_killed_soon_aft
     go = tmp_path / 'go'
     writer = process_manager.start([sys.executable, HERE / 'repair_peer.py', 'writer', COUNT,
                                     SIZE, go], env, name='writer')
-    _wait_line(writer, 'matched')
+    wait_for_output(writer, 'matched', 60.0, 'stdout')
     time.sleep(0.5)                 # the reader's side of the match settles
     reader.send_signal(signal.SIGSTOP)
     try:
         go.write_text('go')
-        _wait_line(writer, 'published')
+        wait_for_output(writer, 'published', 60.0, 'stdout')
         time.sleep(0.3)
     finally:
         reader.send_signal(signal.SIGCONT)
