@@ -28,6 +28,8 @@ Start the real node graph for a test, shaped like launch_testing (without launch
   processes run on the launcher's transport (``transport='udp'``, the default: the
   launcher's UDP profile, ``<log_dir>/fastdds.xml``, from ``auv_common.ros.transport``);
   ``transport='shm'`` leaves Fast DDS's defaults and the test's own ``env``.
+  They run under the launcher's scheduling policy for the graph's mode too (``batch`` in
+  lockstep, ``auv_common.core.scheduling``); the test process keeps its own.
 * Ready: the probe subscribes to the topics it records, waits until each subscription sees
   its publisher, then reports ``/graph_test_probe`` on ``/sim/ready``; the sim clock is
   told (extra params file) to wait for it before ``t_0``, so nothing is missed.  The run
@@ -48,6 +50,7 @@ import threading
 import time
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
+from auv_common.core.scheduling import default_policy  # noqa: E402
 from auv_common.ros.transport import transport_env  # noqa: E402
 from proc_utils import ros_env, start_process, stop_process, unique_domain_id  # noqa: E402
 import yaml  # noqa: E402
@@ -240,6 +243,10 @@ class GraphRun:
     transport : str
         ``'udp'`` (default): the node processes on the launcher's UDP profile; ``'shm'``:
         Fast DDS's defaults (with ``env``).
+    policy : str
+        The node processes' scheduling policy, as the launcher's ``--sched`` (default: the
+        launcher's for the graph's mode, ``batch`` in lockstep;
+        :mod:`auv_common.core.scheduling`).
 
     """
 
@@ -248,7 +255,7 @@ class GraphRun:
                  env: dict | None = None, start_timeout: float = 60.0,
                  skip: tuple = (), expect_codes: dict | None = None,
                  wait_running: bool = True, stop_timeout: float = 5.0,
-                 transport: str = 'udp'):
+                 transport: str = 'udp', policy: str | None = None):
         self.dir = Path(params_dir)
         self.log_dir = Path(log_dir)
         self.container = container
@@ -264,6 +271,7 @@ class GraphRun:
         self.rows = [r for r in rows if r[:2] != ['auv_bag', 'record']]
         self.env = transport_env(ros_env(self.domain_id, **(env or {})), transport,
                                  self.log_dir, 1 if container else len(self.rows))
+        self.policy = policy or default_policy(str(clock.get('mode', 'lockstep')))
         self.procs = []
         self.probe = Probe(self.domain_id, self.n_vehicles, self.dt) if probe else None
         extra = {k: dict(v) for k, v in (extra_params or {}).items()}
@@ -315,7 +323,7 @@ class GraphRun:
         return self
 
     def _start(self, cmd, label):
-        p = start_process(cmd, self.env, self.log_dir, name=label)
+        p = start_process(cmd, self.env, self.log_dir, name=label, policy=self.policy)
         self.procs.append(p)
         return p
 

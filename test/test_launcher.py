@@ -329,20 +329,45 @@ def _shm_maps(pids):
     return users
 
 
+def _thread_policies(pids):
+    """Return the scheduling policies (names) of every thread of the processes ``pids``."""
+    from auv_common.core.scheduling import policy_of
+    seen = set()
+    for pid in pids:
+        try:
+            tids = os.listdir(f'/proc/{pid}/task')
+        except OSError:
+            continue
+        for tid in tids:
+            try:
+                seen.add(policy_of(int(tid)))
+            except OSError:
+                pass
+    return seen
+
+
 @pytest.mark.parametrize('transport', ['udp', 'shm'])
-def test_dds_transport_udp_maps_no_shared_memory(tmp_path, transport):
+def test_dds_transport_and_scheduling_of_the_node_processes(tmp_path, transport):
     # udp (default): every process on UDP over 127.0.0.1 (<out>/fastdds.xml), none maps a
-    # /dev/shm/fastrtps_* port or segment; shm: Fast DDS's defaults, every process does
+    # /dev/shm/fastrtps_* port or segment; shm: Fast DDS's defaults, every process does.
+    # Scheduling: every thread of every node process under the lockstep default (batch),
+    # or under --sched normal (given with shm); the launcher itself keeps the caller's
+    from auv_common.core.scheduling import policy_of
     out = tmp_path / transport
     args = [*SHORT, '--duration', '30', '--no-record', '--layout', 'vehicle', '--out', str(out)]
     if transport == 'shm':
-        args += ['--dds-transport', 'shm']
+        args += ['--dds-transport', 'shm', '--sched', 'normal']
     proc = _start(args, tmp_path, transport)
     _wait_text(proc, r'nodes ready after')
     pids = set(_pids(out).values())
     users = _shm_maps(pids)
+    policies = _thread_policies(pids)
+    launcher_policy = _thread_policies([proc.pid])
     assert _finish(proc) == 0, proc.describe()
     assert len(pids) == 5
+    assert policies == {'batch' if transport == 'udp' else 'normal'}, policies
+    assert launcher_policy == {policy_of(os.getpid())}, launcher_policy
+    assert f'scheduling {"batch" if transport == "udp" else "normal"}' in proc.stdout_text()
     if transport == 'udp':
         assert users == set(), 'processes that map Fast DDS shared memory'
         xml = (out / 'fastdds.xml').read_text()

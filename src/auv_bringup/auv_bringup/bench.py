@@ -29,6 +29,10 @@ Configurations:
   with the same message types and sizes, raw bytes, the events executor, no math, the same
   lockstep barrier, one process per node, at every ``--floor`` count.
 
+The graphs and the floor run under the same transport (``--dds-transport``) and the same
+scheduling policy (``--sched``, :mod:`auv_common.core.scheduling`; default ``batch``, the
+launcher's lockstep default), so the floor ratio compares topologies, not settings.
+
 The real-time factor is the *marginal* rate of the lockstep loop: each configuration is
 run for two lengths and ``(steps2 - steps1) * dt / (run2 - run1)``, where ``run`` is the
 clock's own time from all-ready to done, so start-up, discovery settling in the first
@@ -55,7 +59,7 @@ Usage::
     bench [--scenario scenario1] [--vehicles 3 9 30] [--layouts process vehicle single]
           [--floor 3 9] [--steps 3:300:900 9:200:600 30:100:300]
           [--single-run process:30] [--start-timeout 120] [--dds-transport udp|shm]
-          [--out bench/graph.json]
+          [--sched batch|normal] [--out bench/graph.json]
           [--sweep-only]
 
 A progress line per configuration goes to stderr; the results to ``--out`` (JSON) and a
@@ -82,6 +86,7 @@ from auv_bringup.runner import run
 from auv_bringup.scenario import load_scenario
 from auv_common.core import domains
 from auv_common.core import topics as T
+from auv_common.core.scheduling import POLICIES
 from auv_common.ros.transport import TRANSPORTS
 
 LAYOUTS = ('process', 'vehicle', 'single')
@@ -309,14 +314,16 @@ def _settle() -> float:
 
 
 def launcher_run(scenario: str, n: int, steps: int, dt: float, layout: str,
-                 extra_params: Path, start_timeout: float, transport: str = 'udp') -> dict:
+                 extra_params: Path, start_timeout: float, transport: str = 'udp',
+                 policy: str = 'batch') -> dict:
     """Run the launcher once; return ``status``, ``run_s``, ``ready_s``, ``peak_rss_MiB``."""
     ws = _workspace()
     with tempfile.TemporaryDirectory(prefix='auv-bench-') as tmp:
         cmd = [sys.executable, '-m', 'auv_bringup.launcher', scenario, '--vehicles', str(n),
                '--duration', f'{steps * dt:.6g}', '--layout', layout, '--out', tmp,
                '--no-record', '--no-analysis', '--probe-time', '0',
-               '--extra-params', str(extra_params), '--dds-transport', transport]
+               '--extra-params', str(extra_params), '--dds-transport', transport,
+               '--sched', policy]
         proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
                                 text=True, cwd=str(ws))
         with RssSampler(proc.pid) as rss:
@@ -346,14 +353,15 @@ def launcher_run(scenario: str, n: int, steps: int, dt: float, layout: str,
                 'stop': stopped_badly, **rss.totals()}
 
 
-def floor_run(n: int, steps: int, domain_id: int, transport: str = 'udp') -> dict:
+def floor_run(n: int, steps: int, domain_id: int, transport: str = 'udp',
+              policy: str = 'batch') -> dict:
     """Run the no-math floor once on ``domain_id``; the same fields as :func:`launcher_run`."""
     env = dict(os.environ, ROS_DOMAIN_ID=str(domain_id),
                ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
     env.pop('ROS_STATIC_PEERS', None)
     with RssSampler(os.getpid()) as rss:
         try:
-            r = bench_floor.run_floor(n, steps, env=env, transport=transport)
+            r = bench_floor.run_floor(n, steps, env=env, transport=transport, policy=policy)
         except RuntimeError as exc:
             return {'status': 'failed', 'why': str(exc)}
     return {'status': 'ok', 'run_s': r['run_s'], 'ready_s': r['ready_s'],
@@ -433,6 +441,9 @@ def main(argv=None) -> int:
     ap.add_argument('--dds-transport', default='udp', choices=TRANSPORTS,
                     help="every graph's and the floor's DDS transport (the launcher's "
                          '--dds-transport; default udp)')
+    ap.add_argument('--sched', default='batch', choices=POLICIES,
+                    help="every graph's and the floor's scheduling policy (the launcher's "
+                         '--sched; default batch, its lockstep default)')
     ap.add_argument('--out', default='bench/graph.json')
     ap.add_argument('--sweep-only', action='store_true',
                     help='measure nothing here (make bench then runs only the sweep bench)')
@@ -450,7 +461,8 @@ def main(argv=None) -> int:
     dt = sc.dt
     results = {'date_utc': datetime.datetime.now(datetime.timezone.utc).strftime(
         '%Y-%m-%d %H:%M'), 'scenario': args.scenario, 'dt_s': dt,
-        'machine_before': _machine(), 'dds_transport': args.dds_transport, 'targets': {
+        'machine_before': _machine(), 'dds_transport': args.dds_transport,
+        'sched': args.sched, 'targets': {
             'vehicle_vs_floor_9': TARGET_VS_FLOOR, 'cost_30_vs_3': TARGET_COST_RATIO}}
     r = run(sc)
     results['runner'] = {'vehicles': sc.n_vehicles, 'steps': sc.n_steps,
@@ -472,7 +484,8 @@ def main(argv=None) -> int:
             load = _settle()
             _progress(f'node graph, {lay} layout, {n} vehicles ...')
             row = measure(lambda s: launcher_run(args.scenario, n, s, dt, lay, extra,
-                                                 args.start_timeout, args.dds_transport),
+                                                 args.start_timeout, args.dds_transport,
+                                                 args.sched),
                           n, steps_for(n, table), dt, (lay, n) in once)
             row.update(layout=lay, processes=processes_of(lay, n),
                        deliveries_per_step=deliveries_per_step(n), load_before=load)
@@ -494,7 +507,8 @@ def main(argv=None) -> int:
             for n in args.floor:
                 load = _settle()
                 _progress(f'no-math floor, {n} vehicles ...')
-                row = measure(lambda s: floor_run(n, s, claim.id, args.dds_transport), n,
+                row = measure(lambda s: floor_run(n, s, claim.id, args.dds_transport,
+                                                  args.sched), n,
                               steps_for(n, table), dt, False)
                 plan = bench_floor.floor_plan(n)
                 row.update(layout='floor', processes=len(plan),

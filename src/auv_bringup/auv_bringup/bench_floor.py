@@ -64,6 +64,7 @@ import sys
 import tempfile
 import time
 
+from auv_common.core.scheduling import child_policy
 from auv_common.ros.transport import transport_env
 
 __all__ = ['Role', 'floor_plan', 'readers', 'packet_deliveries', 'channel_deliveries',
@@ -351,12 +352,14 @@ def _stop(procs, timeout: float = 5.0) -> None:
 
 
 def run_floor(n: int, steps: int, out: Path | None = None, env: dict | None = None,
-              timeout: float = 600.0, on_start=None, transport: str = 'udp') -> dict:
+              timeout: float = 600.0, on_start=None, transport: str = 'udp',
+              policy: str | None = 'batch') -> dict:
     """
     Run the floor graph of ``n`` vehicles for ``steps`` steps as real processes.
 
     ``env``: the environment of the processes (the caller's ``ROS_DOMAIN_ID``);
-    ``transport``: the DDS transport, as the launcher's ``--dds-transport``.  Returns
+    ``transport``: the DDS transport, as the launcher's ``--dds-transport``; ``policy``: the
+    processes' scheduling policy, as the launcher's ``--sched``.  Returns
     ``wall_s`` (start of the first process to the clock's DONE), ``ready_s`` (to the
     clock's start), ``run_s`` (the clock's own lockstep time), ``processes``.
     ``on_start(pids)`` is called once every process is started.  Raises RuntimeError
@@ -378,7 +381,7 @@ def run_floor(n: int, steps: int, out: Path | None = None, env: dict | None = No
     try:
         for r in plan:
             log = out / (r.name.strip('/').replace('/', '_') + '.log')
-            with open(log, 'wb') as fh:
+            with open(log, 'wb') as fh, child_policy(policy):
                 procs.append(subprocess.Popen(
                     _node_cmd(r, n, steps), env=env, stdin=subprocess.DEVNULL, stdout=fh,
                     stderr=subprocess.STDOUT, start_new_session=True))

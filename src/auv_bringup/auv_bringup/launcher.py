@@ -374,14 +374,15 @@ class Launcher:
         how = 'ros2 run' if self.use_ros2 else 'install executables'
         print(f'{PROG}: {self.sc.name}, mode {o.mode}, output {self.out}, '
               f'ROS_DOMAIN_ID={self.claim.id} ({how}); {len(self.specs)} processes, '
-              f'{o.layout} layout', flush=True)
+              f'{o.layout} layout, scheduling {o.sched}', flush=True)
         env = self._env()
         t0 = time.monotonic()
         self.groups = {}
         for s in self.specs:
             cmd = command(s, self._executable, self.params_files, self.group_files.get(s.label))
             g = self.table.start(s.label, cmd, self.logs / f'{s.label}.log', env=env,
-                                 pass_fds=(self.claim.fd,), wrapper=self.use_ros2)
+                                 pass_fds=(self.claim.fd,), wrapper=self.use_ros2,
+                                 policy=o.sched)
             self.groups[s.label] = (s, g)
         (self.out / 'processes.json').write_text(json.dumps(
             [{'label': s.label, 'pid': g.pid, 'nodes': list(s.fqns),

@@ -42,6 +42,8 @@ import signal
 import subprocess
 import time
 
+from auv_common.core.scheduling import child_policy
+
 PR_SET_CHILD_SUBREAPER = 36
 
 
@@ -159,13 +161,20 @@ class ProcessTable:
         self.last_scan: dict[int, ProcRow] = {}
 
     def start(self, label: str, cmd: list, log_path: Path | None = None, env=None,
-              pass_fds=(), wrapper: bool = False, cwd=None) -> Group:
-        """Start ``cmd`` in a new session, stdout and stderr to ``log_path`` (appended)."""
+              pass_fds=(), wrapper: bool = False, cwd=None, policy: str | None = None
+              ) -> Group:
+        """
+        Start ``cmd`` in a new session, stdout and stderr to ``log_path`` (appended).
+
+        ``policy``: the scheduling policy the process starts with
+        (:mod:`auv_common.core.scheduling`; None: this process's).
+        """
         log = open(log_path, 'ab') if log_path is not None else subprocess.DEVNULL
         try:
-            p = subprocess.Popen([str(c) for c in cmd], stdin=subprocess.DEVNULL, stdout=log,
-                                 stderr=subprocess.STDOUT, env=env, cwd=cwd,
-                                 start_new_session=True, pass_fds=tuple(pass_fds))
+            with child_policy(policy):
+                p = subprocess.Popen([str(c) for c in cmd], stdin=subprocess.DEVNULL,
+                                     stdout=log, stderr=subprocess.STDOUT, env=env, cwd=cwd,
+                                     start_new_session=True, pass_fds=tuple(pass_fds))
         finally:
             if log_path is not None:
                 log.close()

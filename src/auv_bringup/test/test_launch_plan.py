@@ -67,6 +67,7 @@ def test_domain_id_must_be_an_integer_in_the_dds_range(value, words):
     (['--plant', 'x'], "--plant: expected one of seed, coupled, fossen, found 'x'"),
     (['--current', '-0.2,90'], '--current: expected SPEED,DIRECTION_DEG'),
     (['--executor', 'multi'], '--executor: expected events or single, found multi'),
+    (['--sched', 'fifo'], '--sched: expected batch or normal, found fifo'),
     (['--current', '0.3'], '--current: expected SPEED,DIRECTION_DEG'),
     (['--container', '--layout', 'vehicle'], '--container is --layout single'),
     (['--vehicles'], '--vehicles needs a value'),
@@ -89,6 +90,13 @@ def test_good_options():
     assert not o.record and o.overwrite and o.keep_going
     assert parse_options(['--domain-id', '232']).domain_id == 232
     assert clock_linger(o) > o.drain_timeout + 2 * o.stop_timeout
+
+
+def test_scheduling_policy_defaults_to_the_mode_and_can_be_chosen():
+    assert parse_options([]).sched == 'batch'
+    assert parse_options(['--mode', 'realtime']).sched == 'normal'
+    assert parse_options(['--sched', 'normal']).sched == 'normal'
+    assert parse_options(['--mode', 'realtime', '--sched', 'batch']).sched == 'batch'
 
 
 def test_out_dir_refused_when_not_empty(tmp_path):

@@ -77,3 +77,23 @@ def test_a_group_ends_when_its_last_member_does_not_its_wrapper(tmp_path):
         assert g.leader_code == -15 and g.code == 0, (g.leader_code, g.orphan_codes)
     finally:
         table.kill_leftovers()
+
+
+def test_the_policy_reaches_a_wrappers_child_and_the_starter_keeps_its_own(tmp_path):
+    # as `ros2 run`: the node is a child of the process the table starts
+    out = tmp_path / 'policy.txt'
+    child = ('import os, sys; open(sys.argv[1], "w").write(str(os.sched_getscheduler(0)))')
+    before = os.sched_getscheduler(0)
+    table = ProcessTable()
+    try:
+        g = table.start('node', [sys.executable, '-c', WRAPPER, child, str(out)],
+                        tmp_path / 'node.log', wrapper=True, policy='batch')
+        g.leader.wait(30)
+        assert out.read_text() == str(os.SCHED_BATCH)
+        assert os.sched_getscheduler(0) == before
+        g = table.start('node2', [sys.executable, '-c', WRAPPER, child, str(out)],
+                        tmp_path / 'node2.log', wrapper=True, policy='normal')
+        g.leader.wait(30)
+        assert out.read_text() == str(os.SCHED_OTHER)
+    finally:
+        table.kill_leftovers()

@@ -49,6 +49,7 @@ import sys
 import time
 import types
 
+from auv_common.core.scheduling import child_policy
 from auv_common.testing import domains
 import pytest
 
@@ -121,18 +122,20 @@ class ManagedProcess(subprocess.Popen):
 
 
 def start_process(cmd, env=None, log_dir=None, name=None, cwd=None,
-                  pass_fds=()) -> ManagedProcess:
+                  pass_fds=(), policy: str | None = None) -> ManagedProcess:
     """
     Start ``cmd`` (list) in its own session with output captured to files in ``log_dir``.
 
-    ``pass_fds``: descriptors the process inherits (a domain claim, ``domains.claim_fd``).
+    ``pass_fds``: descriptors the process inherits (a domain claim, ``domains.claim_fd``);
+    ``policy``: its scheduling policy (:mod:`auv_common.core.scheduling`; None: the
+    caller's).
     """
     cmd = [str(c) for c in cmd]
     name = name or f'{Path(cmd[0]).name}-{next(_counter)}'
     log_dir = Path(log_dir) if log_dir is not None else Path.cwd()
     log_dir.mkdir(parents=True, exist_ok=True)
     out_path, err_path = log_dir / f'{name}.out', log_dir / f'{name}.err'
-    with open(out_path, 'wb') as out, open(err_path, 'wb') as err:
+    with open(out_path, 'wb') as out, open(err_path, 'wb') as err, child_policy(policy):
         proc = ManagedProcess(cmd, env=env if env is not None else ros_env(), cwd=cwd,
                               stdin=subprocess.DEVNULL, stdout=out, stderr=err,
                               start_new_session=True, pass_fds=tuple(pass_fds))
