@@ -25,10 +25,10 @@ CPU-intensive ... apply a small scheduling penalty with respect to wakeup behavi
 the CPU with the running process until it blocks or its slice ends.  Nothing else changes:
 same priority and nice value, same fairness between processes, no privilege needed.
 
-Measured here (2 cores, 9 vehicles, vehicle layout, 3 000 steps, runs alternated): 39.1
-and 38.4 s with ``normal``, 31.7 and 35.9 s with ``batch``; the no-math floor of the
-benchmark 28.5 and 28.5 s against 24.4 and 23.1 s; 30 vehicles (1 200 steps) 82.7 s
-against 74.7 s.  In realtime mode the clock paces the run and the lower wake-up latency of
+Measured here (2 cores, runs alternated, the clock's lockstep time): 9 vehicles in the
+vehicle layout, 3 000 steps, 40.9-42.0 s with ``normal`` and 34.9-37.9 s with ``batch``
+(4 pairs, 14 % less time); the process layout 11 % less (2 pairs); 30 vehicles 10 % (one
+pair); the benchmark's no-math floor 17 % (2 pairs).  In realtime mode the clock paces the run and the lower wake-up latency of
 ``normal`` is worth more: it stays the default there.
 
 The policy is set on the calling thread only while a child is started
