@@ -28,8 +28,9 @@ same priority and nice value, same fairness between processes, no privilege need
 Measured here (2 cores, runs alternated, the clock's lockstep time): 9 vehicles in the
 vehicle layout, 3 000 steps, 40.9-42.0 s with ``normal`` and 34.9-37.9 s with ``batch``
 (4 pairs, 14 % less time); the process layout 11 % less (2 pairs); 30 vehicles 10 % (one
-pair); the benchmark's no-math floor 17 % (2 pairs).  In realtime mode the clock paces the run and the lower wake-up latency of
-``normal`` is worth more: it stays the default there.
+pair); the benchmark's no-math floor 17 % (2 pairs).  In realtime mode the clock paces
+the run and the lower wake-up latency of ``normal`` is worth more: it stays the default
+there.
 
 The policy is set on the calling thread only while a child is started
 (:func:`child_policy`): a forked child inherits it, and every thread it creates inherits
