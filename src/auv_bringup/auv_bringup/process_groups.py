@@ -13,13 +13,15 @@
 # limitations under the License.
 
 """
-Process groups of a launcher: start, watch and stop them (Linux, standard library only).
+Process groups of a launcher: start, watch and stop them (Linux; no ROS).
 
 Every process starts in a session (process group) of its own, so a signal reaches it and
 whatever it started (a ``ros2 run`` wrapper and its node).  A group has ended when none
 of its members is alive, not when its first process (the wrapper) is gone: on SIGTERM
 ``ros2 run`` exits at once while its node is still shutting down (the recorder closing
 its bag).
+It starts under the scheduling policy the caller names (the launcher's ``--sched``,
+:mod:`auv_common.core.scheduling`), which its children and threads inherit.
 
 Watching costs one read of the process table per round (:func:`scan`, ``/proc/*/stat``),
 whatever the number of groups; the members that are zombies of this process are reaped
