@@ -28,8 +28,8 @@ Start the real node graph for a test, shaped like launch_testing (without launch
   processes run on the launcher's transport (``transport='udp'``, the default: the
   launcher's UDP profile, ``<log_dir>/fastdds.xml``, from ``auv_common.ros.transport``);
   ``transport='shm'`` leaves Fast DDS's defaults and the test's own ``env``.
-  They run under the launcher's scheduling policy for the graph's mode too (``batch`` in
-  lockstep, ``auv_common.core.scheduling``); the test process keeps its own.
+  They run under the launcher's default scheduling policy too
+  (``auv_common.core.scheduling``); the test process keeps its own.
 * Ready: the probe subscribes to the topics it records, waits until each subscription sees
   its publisher, then reports ``/graph_test_probe`` on ``/sim/ready``; the sim clock is
   told (extra params file) to wait for it before ``t_0``, so nothing is missed.  The run
@@ -50,7 +50,7 @@ import threading
 import time
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from auv_common.core.scheduling import default_policy  # noqa: E402
+from auv_common.core.scheduling import DEFAULT_POLICY  # noqa: E402
 from auv_common.ros.transport import transport_env  # noqa: E402
 from proc_utils import ros_env, start_process, stop_process, unique_domain_id  # noqa: E402
 import yaml  # noqa: E402
@@ -245,8 +245,7 @@ class GraphRun:
         Fast DDS's defaults (with ``env``).
     policy : str
         The node processes' scheduling policy, as the launcher's ``--sched`` (default: the
-        launcher's for the graph's mode, ``batch`` in lockstep;
-        :mod:`auv_common.core.scheduling`).
+        launcher's, :mod:`auv_common.core.scheduling`).
 
     """
 
@@ -271,7 +270,7 @@ class GraphRun:
         self.rows = [r for r in rows if r[:2] != ['auv_bag', 'record']]
         self.env = transport_env(ros_env(self.domain_id, **(env or {})), transport,
                                  self.log_dir, 1 if container else len(self.rows))
-        self.policy = policy or default_policy(str(clock.get('mode', 'lockstep')))
+        self.policy = policy or DEFAULT_POLICY
         self.procs = []
         self.probe = Probe(self.domain_id, self.n_vehicles, self.dt) if probe else None
         extra = {k: dict(v) for k, v in (extra_params or {}).items()}

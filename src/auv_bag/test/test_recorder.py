@@ -28,7 +28,6 @@ import threading
 import time
 import types
 
-from auv_common.ros.transport import transport_env
 from auv_common.testing.proc import (ros_context, ros_env, stop_process, to_plain,
                                      unique_domain_id, wait_for_output, wait_until,
                                      ws_executable)
@@ -75,10 +74,7 @@ def graph(tmp_path, process_manager):  # noqa: F811 - the fixture imported above
     with ros_context(domain) as ctx:
         node = rclpy.create_node('test_publisher', context=ctx)
         try:
-            # the recorder on the launcher's UDP profile (a SIGKILLed one leaves nothing
-            # in /dev/shm); this test's own node on Fast DDS's defaults finds it
-            env = transport_env(ros_env(domain), 'udp', tmp_path, 4)
-            yield Graph(domain=domain, env=env, ctx=ctx, node=node,
+            yield Graph(domain=domain, env=ros_env(domain), ctx=ctx, node=node,
                         pm=process_manager, tmp=tmp_path, pubs=[],
                         ns=f'/rt{domain}_{os.getpid()}')
         finally:

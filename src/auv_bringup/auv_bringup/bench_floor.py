@@ -353,13 +353,13 @@ def _stop(procs, timeout: float = 5.0) -> None:
 
 def run_floor(n: int, steps: int, out: Path | None = None, env: dict | None = None,
               timeout: float = 600.0, on_start=None, transport: str = 'udp',
-              policy: str | None = 'batch') -> dict:
+              policy: str | None = None) -> dict:
     """
     Run the floor graph of ``n`` vehicles for ``steps`` steps as real processes.
 
     ``env``: the environment of the processes (the caller's ``ROS_DOMAIN_ID``);
     ``transport``: the DDS transport, as the launcher's ``--dds-transport``; ``policy``: the
-    processes' scheduling policy, as the launcher's ``--sched``.  Returns
+    processes' scheduling policy, as the launcher's ``--sched`` (None: this process's).  Returns
     ``wall_s`` (start of the first process to the clock's DONE), ``ready_s`` (to the
     clock's start), ``run_s`` (the clock's own lockstep time), ``processes``.
     ``on_start(pids)`` is called once every process is started.  Raises RuntimeError
