@@ -60,15 +60,16 @@ def seen_nodes(domain_id: int, seconds: float, stop_at: str = '/sim_clock',
                 if stop_at in names or time.monotonic() >= deadline:
                     break
                 time.sleep(0.05)
+            found = sorted(names)
             if report is not None:
-                report(sorted(names))
+                report(found)
         finally:
             with bounded_teardown():
                 node.destroy_node()
     finally:
         with bounded_teardown():
             rclpy.try_shutdown(context=ctx)
-    return sorted(names)
+    return found
 
 
 def main(argv=None) -> int:
