@@ -28,8 +28,8 @@ Start the real node graph for a test, shaped like launch_testing (without launch
   processes run on the launcher's transport (``transport='udp'``, the default: the
   launcher's UDP profile, ``<log_dir>/fastdds.xml``, from ``auv_common.ros.transport``);
   ``transport='shm'`` leaves Fast DDS's defaults and the test's own ``env``.
-  They run under the launcher's default scheduling policy too
-  (``auv_common.core.scheduling``); the test process keeps its own.
+  They run under the launcher's scheduling policy for the graph's mode too (``batch`` in
+  lockstep, ``auv_common.core.scheduling``); the test process keeps its own.
 * Ready: the probe subscribes to the topics it records, waits until each subscription sees
   its publisher, then reports ``/graph_test_probe`` on ``/sim/ready``; the sim clock is
   told (extra params file) to wait for it before ``t_0``, so nothing is missed.  The run
@@ -50,7 +50,7 @@ import threading
 import time
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from auv_common.core.scheduling import DEFAULT_POLICY  # noqa: E402
+from auv_common.core.scheduling import default_policy  # noqa: E402
 from auv_common.ros.transport import transport_env  # noqa: E402
 from proc_utils import ros_env, start_process, stop_process, unique_domain_id  # noqa: E402
 import yaml  # noqa: E402
@@ -100,15 +100,16 @@ class Probe:
     diagnostics: list = field(default_factory=list)
     clock: list = field(default_factory=list)
     deliveries: dict = field(default_factory=dict)  # i -> [(k, AcousticDelivery bytes)]
+    steps: dict = field(default_factory=dict)       # other per-step topic -> [k]
 
     def start(self) -> None:
         import rclpy
         from diagnostic_msgs.msg import DiagnosticArray
-        from geometry_msgs.msg import PoseArray  # noqa: F401
+        from geometry_msgs.msg import PoseArray, TwistStamped
         from nav_msgs.msg import Odometry
         from rclpy.context import Context
         from rosgraph_msgs.msg import Clock
-        from auv_interfaces.msg import AcousticDelivery
+        from auv_interfaces.msg import AcousticDelivery, AcousticPacket
         from sensor_msgs.msg import JointState
         from std_msgs.msg import Float64MultiArray, String
 
@@ -151,6 +152,16 @@ class Probe:
                                   lambda m, i=i: self.modes[i].append(m.data), LATCHED_QOS)
             n.create_subscription(Float64MultiArray, f'/auv{i}/lq/gain',
                                   lambda m, i=i: self.gains[i].append(m), LATCHED_QOS)
+        # the other per-step topics, steps only: the graph's publishers wait for every
+        # observer (the probe is one, GraphRun's 'observers') on every per-step topic
+        others = [(PoseArray, f'/auv{i}/sonar/contacts') for i in range(self.n_vehicles)]
+        others += [(AcousticPacket, f'/acomms/auv{i}/state') for i in range(self.n_vehicles)]
+        others.append((TwistStamped, '/ocean/current'))
+        for msg_type, topic in others:
+            self.steps[topic] = []
+            subs.append(n.create_subscription(
+                msg_type, topic, lambda m, t=topic: self.steps[t].append(raw_step(m, dt_ns)),
+                LOCKSTEP_QOS, raw=True))
         subs.append(n.create_subscription(
             Odometry, '/target/odom',
             lambda m: self.target.append((raw_step(m, dt_ns), odom_fields(m))),
@@ -245,7 +256,8 @@ class GraphRun:
         Fast DDS's defaults (with ``env``).
     policy : str
         The node processes' scheduling policy, as the launcher's ``--sched`` (default: the
-        launcher's, :mod:`auv_common.core.scheduling`).
+        launcher's for the graph's mode, ``batch`` in lockstep;
+        :mod:`auv_common.core.scheduling`).
 
     """
 
@@ -270,12 +282,15 @@ class GraphRun:
         self.rows = [r for r in rows if r[:2] != ['auv_bag', 'record']]
         self.env = transport_env(ros_env(self.domain_id, **(env or {})), transport,
                                  self.log_dir, 1 if container else len(self.rows))
-        self.policy = policy or DEFAULT_POLICY
+        self.policy = policy or default_policy(str(clock.get('mode', 'lockstep')))
         self.procs = []
         self.probe = Probe(self.domain_id, self.n_vehicles, self.dt) if probe else None
         extra = {k: dict(v) for k, v in (extra_params or {}).items()}
         ov = extra.setdefault('/sim_clock', {})
         ov.setdefault('extra_ready', ['/' + PROBE_NAME] if probe else [''])
+        # every per-step publisher waits until it has matched the probe (graph_node.expect)
+        extra.setdefault('/**', {}).setdefault('observers',
+                                               ['/' + PROBE_NAME] if probe else [''])
         ov.setdefault('linger', float(linger))
         ov.setdefault('start_timeout', float(start_timeout))
         self.overrides = write_yaml(self.log_dir / 'overrides.yaml',

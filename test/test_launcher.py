@@ -350,13 +350,13 @@ def _thread_policies(pids):
 def test_dds_transport_and_scheduling_of_the_node_processes(tmp_path, transport):
     # udp (default): every process on UDP over 127.0.0.1 (<out>/fastdds.xml), none maps a
     # /dev/shm/fastrtps_* port or segment; shm: Fast DDS's defaults, every process does.
-    # Scheduling: every thread of every node process under the default (normal), or under
-    # --sched batch (given with shm); the launcher itself keeps the caller's
+    # Scheduling: every thread of every node process under the lockstep default (batch),
+    # or under --sched normal (given with shm); the launcher itself keeps the caller's
     from auv_common.core.scheduling import policy_of
     out = tmp_path / transport
     args = [*SHORT, '--duration', '30', '--no-record', '--layout', 'vehicle', '--out', str(out)]
     if transport == 'shm':
-        args += ['--dds-transport', 'shm', '--sched', 'batch']
+        args += ['--dds-transport', 'shm', '--sched', 'normal']
     proc = _start(args, tmp_path, transport)
     _wait_text(proc, r'nodes ready after')
     pids = set(_pids(out).values())
@@ -365,9 +365,9 @@ def test_dds_transport_and_scheduling_of_the_node_processes(tmp_path, transport)
     launcher_policy = _thread_policies([proc.pid])
     assert _finish(proc) == 0, proc.describe()
     assert len(pids) == 5
-    assert policies == {'normal' if transport == 'udp' else 'batch'}, policies
+    assert policies == {'batch' if transport == 'udp' else 'normal'}, policies
     assert launcher_policy == {policy_of(os.getpid())}, launcher_policy
-    assert f'scheduling {"normal" if transport == "udp" else "batch"}' in proc.stdout_text()
+    assert f'scheduling {"batch" if transport == "udp" else "normal"}' in proc.stdout_text()
     if transport == 'udp':
         assert users == set(), 'processes that map Fast DDS shared memory'
         xml = (out / 'fastdds.xml').read_text()

@@ -19,6 +19,9 @@ Start-up readiness and late subscribers, with real rclpy and DDS (one process).
   (a probe, the recorder, ``ros2 topic echo``) is matched: the first message would miss
   the consumer.  It becomes ready once the consumer's subscription is seen and matched;
   a transient-local reader (it cannot match a volatile writer) does not block it.
+* ``observers`` (the recorder, the tests' probe): a publisher of a per-step topic is not
+  ready until each of them is seen and matched, even with no graph consumer; others are
+  not held.
 * ``publish_kept``: a subscriber that matches right after a message was published gets
   that message again once the publisher has been quiet for ``LATE_REPUBLISH_S``.
 """
@@ -96,6 +99,44 @@ def test_foreign_reader_does_not_make_a_publisher_ready(ctx):
     ctl.create_subscription(Odometry, 'reference', lambda m: None, LOCKSTEP_QOS)
     _spin_until(c, nodes, lambda: not w.unmatched())
     assert pub.get_subscription_count() == 2      # probe + controller; the latched one can't
+
+
+def test_observers_hold_every_per_step_publisher_until_they_are_matched(ctx):
+    """``observers`` (the recorder): per-step publishers wait for it, others do not."""
+    from nav_msgs.msg import Odometry
+    from tf2_msgs.msg import TFMessage
+    from auv_common.ros.graph_node import LOCKSTEP_PUB_QOS, LOCKSTEP_QOS
+    c, nodes = ctx
+    w = _graph_node(c, 'target_sim', '/')
+    nodes.append(w)
+    w.flat['observers'] = ['/recorder']         # what the params file sets when recording
+    target = w.create_publisher(Odometry, '/target/odom', LOCKSTEP_PUB_QOS)
+    contacts = w.create_publisher(Odometry, '/auv0/sonar/contacts', LOCKSTEP_PUB_QOS)
+    tf = w.create_publisher(TFMessage, '/tf', LOCKSTEP_PUB_QOS)
+    w.expect(target)                            # no graph consumer: the observer only
+    w.expect(contacts, consumers=['/auv0/formation_planner'])
+    w.expect(tf)                                # not per-step: nothing to wait for
+    planner = _plain(c, 'formation_planner', '/auv0')
+    nodes.append(planner)
+    planner.create_subscription(Odometry, '/auv0/sonar/contacts', lambda m: None,
+                                LOCKSTEP_QOS)
+    other = _plain(c, 'other_tool')             # a reader of another name does not count
+    nodes.append(other)
+    other.create_subscription(Odometry, '/target/odom', lambda m: None, LOCKSTEP_QOS)
+    _spin_until(c, nodes, lambda: target.get_subscription_count() >= 1
+                and contacts.get_subscription_count() >= 1)
+    time.sleep(0.3)
+    _spin_until(c, nodes, lambda: True)
+    assert w.unmatched() == [
+        '/target/odom (1/2 subscribers; not yet seen: /recorder)',
+        '/auv0/sonar/contacts (1/2 subscribers; not yet seen: /recorder)'], w.unmatched()
+    rec = _plain(c, 'recorder')
+    nodes.append(rec)
+    for topic in ('/target/odom', '/auv0/sonar/contacts'):
+        rec.create_subscription(Odometry, topic, lambda m: None, LOCKSTEP_QOS)
+    _spin_until(c, nodes, lambda: not w.unmatched())
+    assert target.get_subscription_count() == 2 and contacts.get_subscription_count() == 2
+    assert tf.get_subscription_count() == 0     # /tf never waited for anyone
 
 
 def test_subscriber_matched_just_after_a_publish_gets_it_again(ctx):

@@ -30,8 +30,8 @@ Configurations:
   lockstep barrier, one process per node, at every ``--floor`` count.
 
 The graphs and the floor run under the same transport (``--dds-transport``) and the same
-scheduling policy (``--sched``, :mod:`auv_common.core.scheduling`; default the
-launcher's), so the floor ratio compares topologies, not settings.
+scheduling policy (``--sched``, :mod:`auv_common.core.scheduling`; default ``batch``, the
+launcher's lockstep default), so the floor ratio compares topologies, not settings.
 
 The real-time factor is the *marginal* rate of the lockstep loop: each configuration is
 run for two lengths and ``(steps2 - steps1) * dt / (run2 - run1)``, where ``run`` is the
@@ -86,7 +86,7 @@ from auv_bringup.runner import run
 from auv_bringup.scenario import load_scenario
 from auv_common.core import domains
 from auv_common.core import topics as T
-from auv_common.core.scheduling import DEFAULT_POLICY, POLICIES
+from auv_common.core.scheduling import default_policy, POLICIES
 from auv_common.ros.transport import TRANSPORTS
 
 LAYOUTS = ('process', 'vehicle', 'single')
@@ -315,7 +315,7 @@ def _settle() -> float:
 
 def launcher_run(scenario: str, n: int, steps: int, dt: float, layout: str,
                  extra_params: Path, start_timeout: float, transport: str = 'udp',
-                 policy: str = DEFAULT_POLICY) -> dict:
+                 policy: str = default_policy('lockstep')) -> dict:
     """Run the launcher once; return ``status``, ``run_s``, ``ready_s``, ``peak_rss_MiB``."""
     ws = _workspace()
     with tempfile.TemporaryDirectory(prefix='auv-bench-') as tmp:
@@ -354,7 +354,7 @@ def launcher_run(scenario: str, n: int, steps: int, dt: float, layout: str,
 
 
 def floor_run(n: int, steps: int, domain_id: int, transport: str = 'udp',
-              policy: str = DEFAULT_POLICY) -> dict:
+              policy: str = default_policy('lockstep')) -> dict:
     """Run the no-math floor once on ``domain_id``; the same fields as :func:`launcher_run`."""
     env = dict(os.environ, ROS_DOMAIN_ID=str(domain_id),
                ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
@@ -441,9 +441,10 @@ def main(argv=None) -> int:
     ap.add_argument('--dds-transport', default='udp', choices=TRANSPORTS,
                     help="every graph's and the floor's DDS transport (the launcher's "
                          '--dds-transport; default udp)')
-    ap.add_argument('--sched', default=DEFAULT_POLICY, choices=POLICIES,
+    ap.add_argument('--sched', default=default_policy('lockstep'), choices=POLICIES,
                     help="every graph's and the floor's scheduling policy (the launcher's "
-                         f'--sched; default {DEFAULT_POLICY}, as the launcher)')
+                         f"--sched; default {default_policy('lockstep')}, its lockstep "
+                         'default)')
     ap.add_argument('--out', default='bench/graph.json')
     ap.add_argument('--sweep-only', action='store_true',
                     help='measure nothing here (make bench then runs only the sweep bench)')

@@ -64,7 +64,7 @@ import sys
 import tempfile
 import time
 
-from auv_common.core.scheduling import child_policy
+from auv_common.core.scheduling import child_policy, default_policy
 from auv_common.ros.transport import transport_env
 
 __all__ = ['Role', 'floor_plan', 'readers', 'packet_deliveries', 'channel_deliveries',
@@ -353,13 +353,13 @@ def _stop(procs, timeout: float = 5.0) -> None:
 
 def run_floor(n: int, steps: int, out: Path | None = None, env: dict | None = None,
               timeout: float = 600.0, on_start=None, transport: str = 'udp',
-              policy: str | None = None) -> dict:
+              policy: str | None = default_policy('lockstep')) -> dict:
     """
     Run the floor graph of ``n`` vehicles for ``steps`` steps as real processes.
 
     ``env``: the environment of the processes (the caller's ``ROS_DOMAIN_ID``);
     ``transport``: the DDS transport, as the launcher's ``--dds-transport``; ``policy``: the
-    processes' scheduling policy, as the launcher's ``--sched`` (None: this process's).  Returns
+    processes' scheduling policy, as the launcher's ``--sched``.  Returns
     ``wall_s`` (start of the first process to the clock's DONE), ``ready_s`` (to the
     clock's start), ``run_s`` (the clock's own lockstep time), ``processes``.
     ``on_start(pids)`` is called once every process is started.  Raises RuntimeError

@@ -382,6 +382,10 @@ def write_params(sc: Scenario, out: Path, mode: str = 'lockstep', rtf: float = 1
     flat = node_flat_params(sc, mode=mode, rtf=rtf)
     doc = {k: {'ros__parameters': {**v, 'use_sim_time': True}} for k, v in flat.items()}
     if record:
+        # the recorder holds every per-step topic: the clock waits for its ready, and every
+        # per-step publisher for its match (observers), so it never misses t_0
+        for v in doc.values():
+            v['ros__parameters']['observers'] = ['/recorder']
         doc['/recorder'] = _recorder_params(sc, out, mode)
         doc['/sim_clock']['ros__parameters']['extra_ready'] = ['/recorder']
     header = (f'# ROS 2 parameters of {sc.name} ({sc.path}), {sc.n_vehicles} vehicles, '

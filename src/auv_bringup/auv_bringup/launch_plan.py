@@ -40,7 +40,7 @@ import re
 import signal
 
 from auv_bringup.graph_params import NodeEntry, RECORDER
-from auv_common.core.scheduling import DEFAULT_POLICY, POLICIES
+from auv_common.core.scheduling import default_policy, POLICIES
 from auv_common.ros.transport import TRANSPORTS
 
 PROG = 'run_formation'
@@ -103,7 +103,7 @@ class Options:
     current: str | None = None
     keep_going: bool = False
     dds_transport: str = 'udp'
-    sched: str = DEFAULT_POLICY
+    sched: str = default_policy('lockstep')     # default_policy(mode) in parse_options
 
 
 class _Parser(argparse.ArgumentParser):
@@ -151,9 +151,9 @@ def _parser() -> argparse.ArgumentParser:
       help='udp (default): every process on UDP over 127.0.0.1 only, no shared memory '
            '(profile <out>/fastdds.xml) | shm: Fast DDS defaults (shared memory + UDP)')
     a('--sched', metavar='P',
-      help="the nodes' Linux scheduling policy: normal (default) | batch (a woken process "
-           'does not preempt the one that woke it: lockstep runs took 10-17 %% less time '
-           'on 2 cores, but it exposes a start-up race, see README)')
+      help="the nodes' Linux scheduling policy: batch (lockstep default; a woken process "
+           'does not preempt the one that woke it: faster on few cores) | normal (realtime '
+           'default)')
     a('--stop-timeout', metavar='S', help='seconds to wait after SIGINT and after SIGTERM '
                                           'before the next signal (default 10, or 0.25 per '
                                           'process when more)')
@@ -280,6 +280,7 @@ def parse_options(argv: list[str]) -> Options:
             cli_overrides(plant=ns.plant, current=ns.current)
         except ScenarioError as exc:
             raise LaunchError(' '.join(str(exc).split())) from None
+    mode = _choice('--mode', ns.mode, MODES, 'lockstep')
     extra = None
     if ns.extra_params is not None:
         p = Path(ns.extra_params)
@@ -292,7 +293,7 @@ def parse_options(argv: list[str]) -> Options:
         scenario=ns.scenario[0] if ns.scenario else 'scenario1',
         vehicles=None if ns.vehicles is None else parse_int('--vehicles', ns.vehicles, 1,
                                                             1000),
-        mode=_choice('--mode', ns.mode, MODES, 'lockstep'),
+        mode=mode,
         rtf=1.0 if ns.rtf is None else parse_float('--rtf', ns.rtf, positive=True),
         duration=None if ns.duration is None else parse_float('--duration', ns.duration,
                                                               positive=True),
@@ -311,7 +312,7 @@ def parse_options(argv: list[str]) -> Options:
         plant=ns.plant, current=ns.current,
         keep_going=ns.keep_going,
         dds_transport=_choice('--dds-transport', ns.dds_transport, TRANSPORTS, 'udp'),
-        sched=_choice('--sched', ns.sched, POLICIES, DEFAULT_POLICY))
+        sched=_choice('--sched', ns.sched, POLICIES, default_policy(mode)))
 
 
 STOP_TIMEOUT_S = 10.0           # --stop-timeout's floor

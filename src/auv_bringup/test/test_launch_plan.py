@@ -92,10 +92,10 @@ def test_good_options():
     assert clock_linger(o) > o.drain_timeout + 2 * o.stop_timeout
 
 
-def test_scheduling_policy_defaults_to_normal_and_can_be_chosen():
-    assert parse_options([]).sched == 'normal'
+def test_scheduling_policy_defaults_to_the_mode_and_can_be_chosen():
+    assert parse_options([]).sched == 'batch'
     assert parse_options(['--mode', 'realtime']).sched == 'normal'
-    assert parse_options(['--sched', 'batch']).sched == 'batch'
+    assert parse_options(['--sched', 'normal']).sched == 'normal'
     assert parse_options(['--mode', 'realtime', '--sched', 'batch']).sched == 'batch'
 
 

@@ -20,7 +20,7 @@ import subprocess
 import sys
 import threading
 
-from auv_common.core.scheduling import child_policy, DEFAULT_POLICY, POLICIES, policy_of
+from auv_common.core.scheduling import child_policy, default_policy, POLICIES, policy_of
 import pytest
 
 # a child that reports its main thread's policy and that of a thread it starts
@@ -40,9 +40,10 @@ def _child_policies(policy):
     return json.loads(out)
 
 
-def test_the_default_is_the_systems():
+def test_defaults_per_mode():
     assert POLICIES == ('batch', 'normal')
-    assert DEFAULT_POLICY == 'normal'
+    assert default_policy('lockstep') == 'batch'
+    assert default_policy('realtime') == 'normal'
 
 
 def test_a_child_and_its_threads_inherit_the_policy_the_parent_keeps_its_own():

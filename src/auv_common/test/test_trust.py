@@ -17,8 +17,19 @@
 from auv_common.core import topics as T
 from auv_common.core.trust import (DUPLICATE, FOREIGN, PENDING, PublisherCheck, TRUSTED,
                                    UNKNOWN_TIMEOUT_S)
+import pytest
 
 G1, G2, G3 = bytes(range(16)), bytes(range(1, 17)), bytes(range(2, 18))
+
+
+@pytest.mark.parametrize('name, per_step', [
+    ('/auv3/odom', True), ('/auv12/cmd', True), ('/target/odom', True), ('/clock', True),
+    ('/ocean/current', True), ('/acomms/auv0/state', True), ('/acomms/auv2/delivery', True),
+    ('/auv3/mode', False), ('/tf', False), ('/sim/ready', False), ('/auv03/odom', False),
+    ('/auvx/odom', False), ('/other', False)])
+def test_per_step_topics_by_name(name, per_step):
+    assert T.is_per_step(name) is per_step
+    assert (name in T.per_step_topics(13)) is per_step      # the recorder's list agrees
 
 
 def test_producers_from_the_topic_table():

@@ -30,6 +30,8 @@ the namespace ``/auvN``.
     dt               double  0.1 s   step (scenario time.dt)
     mode             string  lockstep | realtime
     wait_for_consumers bool  true    start-up: readers matched by name (every graph node)
+    observers        string[] []     start-up: readers outside the graph matched on every
+                                     per-step topic too (the recorder)
     substeps         int     1       RK4 sub-steps per step
     params_file      string  ''      vehicle parameter YAML ('' = shipped remus100.yaml, or
                                      remus100_fossen.yaml for the fossen profile)
@@ -42,7 +44,7 @@ the namespace ``/auvN``.
 ``/sim_clock`` (:data:`CLOCK_SPECS`)::
 
     dt, n_steps, n_vehicles, mode, rtf, start_timeout, barrier_timeout, vehicle_timeout,
-    extra_ready,
+    extra_ready, observers,
     progress_period, linger
     current_*        the ocean current it publishes on /ocean/current (the dynamics' own)
 """
@@ -54,7 +56,7 @@ import math
 from typing import Any
 
 from auv_common.core.params_spec import (
-    INDEX_SPEC, MODES, ParamSpec, TIME_SPECS, TRUST_SPEC, validate_flat)
+    INDEX_SPEC, MODES, OBSERVERS_SPEC, ParamSpec, TIME_SPECS, TRUST_SPEC, validate_flat)
 from auv_dynamics_sim.current import MODELS as CURRENT_MODELS
 import numpy as np
 
@@ -129,6 +131,7 @@ CLOCK_SPECS = [
               min=0.0, max=86400.0),
     *CURRENT_SPECS,
     TRUST_SPEC,
+    OBSERVERS_SPEC,
 ]
 _CURRENT_NAMES = frozenset(s.name for s in CURRENT_SPECS)
 
@@ -195,6 +198,7 @@ class ClockConfig:
     wait_for_consumers: bool = True
     current: Any = None               # CurrentConfig published on /ocean/current
     trusted_publishers: tuple = ()
+    observers: tuple = ()
 
 
 def build(flat: dict, source: str = 'dynamics_sim') -> DynamicsConfig:

@@ -122,6 +122,7 @@ class SimClockNode(GraphNode):
         own = self.n_veh if not self.realtime else n_nodes
         self.expect(self.pub_clock, n_nodes + own, T.topic('clock'),
                     consumers=expected_nodes(self.n_veh))
+        self.expect(self.pub_current)   # no graph consumer: the observers only (recorder)
         self._status('waiting')
         self.t_created = time.monotonic()
         self.start_timer = self.create_timer(0.02, self._try_start, clock=self._steady)

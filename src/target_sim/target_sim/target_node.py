@@ -80,6 +80,7 @@ class TargetNode(GraphNode):
             self.subs.append(sub)
             self.expect(pub, consumers=T.consumers('contacts', i))
             self.expect(sub, 1)         # dynamics_sim i
+        self.expect(self.pub_odom)      # no graph consumer: the observers only (recorder)
         self.history: dict[int, tuple] = {}     # step -> target (x, y) (late vehicles)
         self.served: dict[int, int] = {}        # vehicle -> last step it got contacts
         if not self.realtime:

@@ -270,6 +270,10 @@ TRUST_SPEC = ParamSpec('trusted_publishers', [], 'inputs: further node names (fq
                        '(a player replaying a bag, a test fuzzer); a message from any other '
                        'publisher is rejected (lockstep: the node stops, exit 3)',
                        type='string_array')
+OBSERVERS_SPEC = ParamSpec('observers', [], 'start-up: readers outside the graph (fqn: '
+                           'the recorder, a test probe) that read every per-step topic; the '
+                           "node's per-step publishers are ready only once each of them is "
+                           'matched, so none misses t_0', type='string_array')
 TIME_SPECS = [
     ParamSpec('dt', 0.1, 'fixed step t_k = k dt (scenario time.dt)', 's', min=1e-6,
               max=10.0),
@@ -279,6 +283,7 @@ TIME_SPECS = [
               "this node's lockstep outputs are matched, by name; false: any matched reader "
               'will do (a node run on its own, fed by the player)'),
     TRUST_SPEC,
+    OBSERVERS_SPEC,
 ]
 
 

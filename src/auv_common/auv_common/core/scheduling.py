@@ -13,7 +13,7 @@
 # limitations under the License.
 
 """
-The Linux scheduling policy of a run's processes: ``normal`` (default) or ``batch``.
+The Linux scheduling policy of a run's processes: ``batch`` (lockstep default) or ``normal``.
 
 A lockstep graph is a chain of small messages between a dozen or more processes that share
 two cores: the clock wakes every vehicle, each vehicle's odometry wakes the target, the
@@ -21,22 +21,23 @@ target wakes every planner, every command wakes the clock.  Under the default po
 (``SCHED_OTHER``) each wake-up may preempt the process that sent the message, in the
 middle of its step, so the sender finishes later and both lose their caches.
 ``SCHED_BATCH`` (``sched(7)``: "the scheduler will always assume that the thread is
-CPU-intensive ... apply a small scheduling penalty with respect to wakeup behavior") leaves
+CPU-intensive ... apply a small scheduling penalty with respect to wakeup behavior") keeps
 the CPU with the running process until it blocks or its slice ends.  Nothing else changes:
 same priority and nice value, same fairness between processes, no privilege needed.
 
 Measured here (2 cores, runs alternated, the clock's lockstep time): 9 vehicles in the
 vehicle layout, 3 000 steps, 40.9-42.0 s with ``normal`` and 34.9-37.9 s with ``batch``
 (4 pairs, 14 % less time); the process layout 11 % less (2 pairs); 30 vehicles 10 % (one
-pair); the benchmark's no-math floor 17 % (2 pairs).
+pair); the benchmark's no-math floor 17 % (2 pairs).  In realtime mode the clock paces
+the run and the lower wake-up latency of ``normal`` is worth more: it stays the default
+there.
 
-It is not the default (:data:`DEFAULT_POLICY` is ``normal``): in 1 of 5 full test runs
-under ``batch`` a reader that had declared itself ready (the tests' probe, the recorder)
-missed the first messages of a lockstep topic, for good.  A reader is ready when it sees
-the writer, and the writer may not have matched it yet: then it publishes step 0 to
-nobody.  Most likely ``batch`` delays the writer's process in handling that discovery
-message (not proven).  Before it can be the default, the start-up handshake has to wait
-for the writer's side too.
+``batch`` widened a start-up race, now closed.  A reader outside the graph (the recorder,
+the tests' probe) declared itself ready when it saw the writers, and a writer might not
+have matched it yet: then it published step 0 to nobody there.  In 1 of 5 full test runs
+with ``batch`` the probe missed the first 47 steps of ``/auv0/cmd`` and a recorder step 0
+of both ``/auvN/cmd``.  Every per-step publisher now waits for those readers itself (the
+parameter ``observers``, :meth:`auv_common.ros.graph_node.GraphNode.expect`).
 
 The policy is set on the calling thread only while a child is started
 (:func:`child_policy`): a forked child inherits it, and every thread it creates inherits
@@ -49,14 +50,16 @@ from __future__ import annotations
 from contextlib import contextmanager
 import os
 
-__all__ = ['POLICIES', 'DEFAULT_POLICY', 'child_policy', 'policy_of']
+__all__ = ['POLICIES', 'default_policy', 'child_policy', 'policy_of']
 
 POLICIES = ('batch', 'normal')
 _CODE = {'batch': getattr(os, 'SCHED_BATCH', None), 'normal': getattr(os, 'SCHED_OTHER', None)}
 _NAME = {v: k for k, v in _CODE.items() if v is not None}
 
 
-DEFAULT_POLICY = 'normal'
+def default_policy(mode: str) -> str:
+    """Return the default policy of a run in ``mode`` (lockstep: batch; realtime: normal)."""
+    return 'normal' if mode == 'realtime' else 'batch'
 
 
 @contextmanager

@@ -31,7 +31,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 __all__ = ['Topic', 'TOPICS', 'PER_VEHICLE_NODES', 'expected_nodes', 'topic', 'consumers',
-           'lockstep_topics', 'per_step_topics', 'markdown_table', 'producers',
+           'lockstep_topics', 'per_step_topics', 'is_per_step', 'markdown_table', 'producers',
            'SINGLETON_PRODUCERS']
 
 PER_VEHICLE_NODES = ('dynamics_sim', 'lq_controller', 'formation_planner')
@@ -134,6 +134,21 @@ def consumers(key: str, i: int, n_vehicles: int = 0, lockstep: bool = True) -> l
     return out
 
 
+def _entry(name: str) -> tuple[Topic, int | None] | None:
+    """Return the table's entry of the concrete topic ``name`` and its index, or None."""
+    for t in TOPICS:
+        if '{i}' not in t.name:
+            if t.name == name:
+                return t, None
+            continue
+        head, tail = t.name.split('{i}', 1)
+        if name.startswith(head) and name.endswith(tail):
+            idx = name[len(head):len(name) - len(tail)]
+            if idx.isdigit() and str(int(idx)) == idx:
+                return t, int(idx)
+    return None
+
+
 def producers(name: str) -> tuple[str, ...]:
     """
     Return the graph node(s) that publish the topic ``name`` (empty: none or many).
@@ -142,19 +157,25 @@ def producers(name: str) -> tuple[str, ...]:
     topics every node writes (``/diagnostics``, ``/sim/ready``) and names not in the table
     give ``()``.
     """
-    for t in TOPICS:
-        if t.producer.startswith('every') or ',' in t.producer:
-            continue
-        if '{i}' not in t.name:
-            if t.name == name:
-                return (t.producer,)
-            continue
-        head, tail = t.name.split('{i}', 1)
-        if name.startswith(head) and name.endswith(tail):
-            idx = name[len(head):len(name) - len(tail)]
-            if idx.isdigit() and str(int(idx)) == idx:
-                return (t.producer.format(i=int(idx)),)
-    return ()
+    found = _entry(name)
+    if found is None:
+        return ()
+    t, i = found
+    if t.producer.startswith('every') or ',' in t.producer:
+        return ()
+    return (t.producer if i is None else t.producer.format(i=i),)
+
+
+def is_per_step(name: str) -> bool:
+    """
+    Whether the concrete topic ``name`` carries one message per lockstep step.
+
+    ``/auv3/odom``, ``/target/odom`` -> True; ``/auv3/mode``, ``/tf``, a name not in the
+    table -> False.  A reader outside the graph that must hold every step (the recorder)
+    reads exactly these (:func:`per_step_topics`).
+    """
+    found = _entry(name)
+    return found is not None and found[0].per_step
 
 
 def _names(n_vehicles: int, keep) -> list[str]:

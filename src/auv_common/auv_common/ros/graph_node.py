@@ -198,9 +198,21 @@ class GraphNode(Node):
         graph knows on the topic (that can match).  A dead consumer's subscription left in
         the graph (SIGKILL, until its lease ends) neither blocks nor counts.
         With the parameter ``wait_for_consumers`` false, one matched reader of any name.
+
+        The parameter ``observers`` (fqns: the recorder, a test probe) names readers outside
+        the graph that read every per-step topic (:func:`auv_common.core.topics.is_per_step`):
+        a publisher of such a topic also waits for each of them, as for a consumer.  Without
+        that, an observer could see the writer (and report ready) before the writer had
+        matched it, and the writer would publish ``t_0`` to nobody there.
         """
         if consumers and not self.flat.get('wait_for_consumers', True):
             consumers, count = (), max(int(count), 1)
+        observers = [o for o in self.flat.get('observers') or () if o]
+        if observers and isinstance(endpoint, Publisher) and T.is_per_step(endpoint.topic_name):
+            added = tuple(o for o in observers if o not in consumers)
+            consumers = tuple(consumers) + added
+            if int(count) > 0:              # a count of readers: the observers' on top
+                count = int(count) + len(added)
         want = max(int(count), len(consumers))
         if want > 0:
             self._expect.append((endpoint, want, label or endpoint.topic_name,
