@@ -17,6 +17,7 @@
 from pathlib import Path
 
 from auv_common.core import topics as T
+import pytest
 
 ROOT = Path(__file__).resolve().parents[3]
 
@@ -48,3 +49,23 @@ def test_per_step_and_lockstep_topics():
 def test_interfaces_document_shows_the_table():
     doc = (ROOT / 'docs' / 'INTERFACES.md').read_text()
     assert T.markdown_table() in doc, 'regenerate: python -m auv_common.core.topics'
+
+
+@pytest.mark.parametrize('name, count, consumers, observers, wait, expected', [
+    # a graph consumer and the recorder on a per-step topic: both by name
+    ('/auv1/cmd', 0, ['/auv1/dynamics_sim'], ['/recorder'], True,
+     (2, ('/auv1/dynamics_sim', '/recorder'))),
+    # a bare count of readers: the observer on top of it
+    ('/clock', 1, [], ['/recorder'], True, (2, ('/recorder',))),
+    # not a per-step topic: observers are not waited for
+    ('/auv1/mode', 0, ['/auv0/formation_planner'], ['/recorder'], True,
+     (1, ('/auv0/formation_planner',))),
+    # an observer that is also a consumer counts once
+    ('/auv1/odom', 0, ['/recorder'], ['/recorder'], True, (1, ('/recorder',))),
+    # a node run on its own (wait_for_consumers false): one reader of any name, no observers
+    ('/auv1/cmd', 0, ['/auv1/dynamics_sim'], ['/recorder'], False, (1, ())),
+    ('/clock', 2, [], ['/recorder'], False, (2, ())),
+    ('/auv1/cmd', 0, [], ['/recorder'], False, (0, ())),
+])
+def test_readers_to_wait_for(name, count, consumers, observers, wait, expected):
+    assert T.readers_to_wait_for(name, count, consumers, observers, wait) == expected

@@ -178,6 +178,29 @@ def is_per_step(name: str) -> bool:
     return found is not None and found[0].per_step
 
 
+def readers_to_wait_for(name: str, count: int, consumers, observers,
+                        wait_for_consumers: bool = True) -> tuple[int, tuple[str, ...]]:
+    """
+    Give what a publisher of ``name`` waits for before it is ready: (readers, names).
+
+    ``consumers`` are the graph nodes that read ``name``; ``observers`` the readers outside
+    the graph that hold every step (the recorder, a test probe), waited for only on a
+    per-step topic (:func:`is_per_step`), each on top of a bare ``count``.  With
+    ``wait_for_consumers`` false (a node run on its own) neither is waited for: one matched
+    reader of any name if there were consumers, else ``count``.  ``readers`` is at least
+    the number of names.
+    """
+    consumers, count = tuple(consumers), int(count)
+    if not wait_for_consumers:
+        return (max(count, 1) if consumers else count), ()
+    added = tuple(o for o in observers or () if o and o not in consumers)
+    if added and is_per_step(name):
+        consumers += added
+        if count > 0:                   # a count of readers: the observers' on top
+            count += len(added)
+    return max(count, len(consumers)), consumers
+
+
 def _names(n_vehicles: int, keep) -> list[str]:
     out = []
     for t in TOPICS:

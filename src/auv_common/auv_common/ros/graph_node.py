@@ -197,7 +197,8 @@ class GraphNode(Node):
         and the matched count covers ``count`` plus every reader of another node that the
         graph knows on the topic (that can match).  A dead consumer's subscription left in
         the graph (SIGKILL, until its lease ends) neither blocks nor counts.
-        With the parameter ``wait_for_consumers`` false, one matched reader of any name.
+        With the parameter ``wait_for_consumers`` false, one matched reader of any name
+        (observers are not waited for either).
 
         The parameter ``observers`` (fqns: the recorder, a test probe) names readers outside
         the graph that read every per-step topic (:func:`auv_common.core.topics.is_per_step`):
@@ -205,15 +206,10 @@ class GraphNode(Node):
         that, an observer could see the writer (and report ready) before the writer had
         matched it, and the writer would publish ``t_0`` to nobody there.
         """
-        if consumers and not self.flat.get('wait_for_consumers', True):
-            consumers, count = (), max(int(count), 1)
-        observers = [o for o in self.flat.get('observers') or () if o]
-        if observers and isinstance(endpoint, Publisher) and T.is_per_step(endpoint.topic_name):
-            added = tuple(o for o in observers if o not in consumers)
-            consumers = tuple(consumers) + added
-            if int(count) > 0:              # a count of readers: the observers' on top
-                count = int(count) + len(added)
-        want = max(int(count), len(consumers))
+        want, consumers = T.readers_to_wait_for(
+            endpoint.topic_name if isinstance(endpoint, Publisher) else '', count, consumers,
+            self.flat.get('observers') if isinstance(endpoint, Publisher) else (),
+            self.flat.get('wait_for_consumers', True))
         if want > 0:
             self._expect.append((endpoint, want, label or endpoint.topic_name,
                                  tuple(consumers)))
