@@ -222,6 +222,8 @@ class Fuzzer:
         from auv_interfaces.msg import AcousticPacket
         from sensor_msgs.msg import JointState
 
+        from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+
         from auv_common.ros.graph_node import LOCKSTEP_QOS
         self.rclpy, self.n, self.dt, self.ahead = rclpy, n, dt, ahead
         self.rng = random.Random(seed)
@@ -234,7 +236,10 @@ class Fuzzer:
         self.k = 0
         self.diag = {}                  # node fqn -> {key: value} (latest)
         self.sent = {}
-        self.node.create_subscription(Clock, '/clock', self._on_clock, LOCKSTEP_QOS)
+        # the latest /clock only: a fuzzer that took one callback per spin from a 1000-deep
+        # queue lagged the clock by hundreds of steps under load (every stamp then 'past')
+        self.node.create_subscription(Clock, '/clock', self._on_clock, QoSProfile(
+            depth=1, reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST))
         self.node.create_subscription(DiagnosticArray, '/diagnostics', self._on_diag, 100)
         self.T = {'JointState': JointState, 'Odometry': Odometry, 'PoseArray': PoseArray,
                   'AcousticPacket': AcousticPacket}

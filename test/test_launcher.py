@@ -206,19 +206,44 @@ def test_layouts_record_the_same_payloads(tmp_path):
     assert all('--ros-args' in a and '--params-file' in a for a in starts)
 
 
+def _resume(pid):
+    try:
+        os.kill(pid, signal.SIGCONT)
+    except ProcessLookupError:                    # it has ended already
+        pass
+
+
 def test_sigterm_to_ros2_run_does_not_kill_the_recorder_closing_its_bag(tmp_path):
     out = tmp_path / 'run'
     proc = _start(['scenario1', '--vehicles', '2', '--duration', '3000', '--container',
                    '--no-analysis', '--stop-timeout', '20', '--out', str(out)], tmp_path,
                   'launcher', standin=True)
+    recorder = None
     try:
         _wait_text(proc, 'running')
         time.sleep(1.0)                           # the recorder has something to close
+        # the recorder (the child of its wrapper) held still until the wrapper has had its
+        # SIGTERM: a recorder that closed its bag before the second Ctrl-C (it takes well
+        # under 0.1 s here) made this test a race it sometimes lost.  Once the wrapper is
+        # gone, the kernel sends a stopped member of the orphaned group SIGHUP and SIGCONT:
+        # the recorder ends on SIGHUP as on SIGINT, perhaps before the SIGCONT below
+        wrapper = next(e['pid'] for e in _standin_log(tmp_path)
+                       if 'record' in e.get('argv', [])[2:3])
+        recorder = int(Path(f'/proc/{wrapper}/task/{wrapper}/children').read_text().split()[0])
+        os.kill(recorder, signal.SIGSTOP)
         proc.send_signal(signal.SIGINT)
         _wait_text(proc, 'interrupted; stopping every node', stream='stderr')
         proc.send_signal(signal.SIGINT)           # a second Ctrl-C: SIGTERM now
+        deadline = time.monotonic() + 60.0
+        while not any(e.get('exe') == 'record' for e in _standin_log(tmp_path)):
+            assert time.monotonic() < deadline, ('no SIGTERM to the recorder\'s wrapper',
+                                                 _standin_log(tmp_path), proc.describe())
+            time.sleep(0.05)
+        _resume(recorder)                         # it now has its SIGINT and SIGTERM
         rc = proc.wait(90)
     finally:
+        if recorder is not None:
+            _resume(recorder)
         stop_process(proc)
     assert rc == 130, proc.describe()
     terms = {e['exe']: e for e in _standin_log(tmp_path) if e.get('sigterm')}

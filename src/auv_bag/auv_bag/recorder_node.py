@@ -36,9 +36,11 @@ recorder prints ``recorder: complete: ...`` (the launcher waits for that line be
 publishers).  At the end it prints ``recorder: incomplete: ...`` naming what is missing, if
 anything.
 
-SIGINT and SIGTERM both end the recording: the subscriptions are drained (everything DDS delivered
-before the signal is written), the bag is closed (summary, indexes, ``metadata.yaml``) and a
-one-line summary is printed on stdout.  SIGKILL leaves at most ``flush_period`` s unflushed.
+SIGINT, SIGTERM and SIGHUP (a closed terminal; a stopped process in a process group that its
+``ros2 run`` wrapper left behind is sent SIGHUP by the kernel) all end the recording: the
+subscriptions are drained (everything DDS delivered before the signal is written), the bag is
+closed (summary, indexes, ``metadata.yaml``) and a one-line summary is printed on stdout.
+SIGKILL leaves at most ``flush_period`` s unflushed.
 A bad parameter: ``FATAL /recorder: ...`` on stderr, exit 2; an output that cannot be created or
 a config file that cannot be read: ``recorder: error: ...``, exit 2.
 """
@@ -306,7 +308,7 @@ def _finish(node: Recorder, stop: list) -> None:
 
 
 def main(args=None) -> int:
-    """Record until SIGINT or SIGTERM, then drain the queues and close the bag."""
+    """Record until SIGINT, SIGTERM or SIGHUP, then drain the queues and close the bag."""
     stop = []
     # rclpy's signal handlers would shut the context down at once, losing what DDS has already
     # delivered but the executor not yet taken.  Ours only note the signal: the loop below ends,
@@ -314,6 +316,7 @@ def main(args=None) -> int:
     # write half-way.  The 0.1 s spin timeout bounds how late the handler runs.
     signal.signal(signal.SIGINT, lambda signum, _: stop.append('SIGINT'))
     signal.signal(signal.SIGTERM, lambda signum, _: stop.append('SIGTERM'))
+    signal.signal(signal.SIGHUP, lambda signum, _: stop.append('SIGHUP'))
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     node, code = None, 0
     try:

@@ -243,7 +243,8 @@ def _xs(reader, topic):
     return [m.message.pose.pose.position.x for m in reader.messages([topic])]
 
 
-@pytest.mark.parametrize('sig', [signal.SIGTERM, signal.SIGINT], ids=['SIGTERM', 'SIGINT'])
+@pytest.mark.parametrize('sig', [signal.SIGTERM, signal.SIGINT, signal.SIGHUP],
+                         ids=['SIGTERM', 'SIGINT', 'SIGHUP'])
 def test_signal_midway_through_a_stream_leaves_a_valid_bag(graph, sig):
     from auv_bag.reader import BagReader
     topic = f'{graph.ns}/odom'
