@@ -98,13 +98,29 @@ TARGET_COST_RATIO = 12.0        # cost per step (30) / cost (3), at most: 1.2 x 
 
 _DONE = re.compile(r'DONE done: (\d+) steps, [\d.]+ s sim in ([\d.]+) s wall')
 _READY = re.compile(r'all ready ([\d.]+) s after the start')
-_KILLED = re.compile(r'(?:node|process) (\S+) .*was killed by SIGKILL')
+_KILLED = re.compile(r'(?:node|process) (\S+) .*was killed by (SIGKILL|SIGTERM)')
+_UNCLEAN = re.compile(r'(\d+) processes did not exit cleanly')
+_HUNG = re.compile(r'warning: the DDS teardown of (.+?) did not finish after the run was done')
 
 
 def stop_problem(out: str) -> str | None:
-    """Name the processes the launcher had to SIGKILL at the stop (None: a clean stop)."""
-    names = sorted(set(_KILLED.findall(out)))
-    return f'SIGKILL at the stop: {", ".join(names)}' if names else None
+    """
+    Name what went wrong at the stop of a run that did every step (None: a clean stop).
+
+    The processes the launcher had to SIGTERM or SIGKILL, and those whose DDS teardown hung
+    once the run was done (ended by their teardown watchdog).  A run with a ``FAILED`` line
+    failed for more than its stop: None.
+    """
+    if 'run_formation: FAILED' in out:
+        return None
+    parts = []
+    for sig in ('SIGTERM', 'SIGKILL'):
+        names = sorted({name for name, s in _KILLED.findall(out) if s == sig})
+        if names:
+            parts.append(f'{sig} at the stop: {", ".join(names)}')
+    parts += [f'{n} processes did not exit cleanly at the stop' for n in _UNCLEAN.findall(out)]
+    parts += [f'DDS teardown hung at the stop: {h}' for h in _HUNG.findall(out)]
+    return '; '.join(parts) or None
 
 
 # ---- arithmetic (pure) -----------------------------------------------------------------
@@ -340,7 +356,8 @@ def launcher_run(scenario: str, n: int, steps: int, dt: float, layout: str,
             return {'status': 'not ready', 'why': f'not all ready within {start_timeout:g} s '
                     f'(--start-timeout)', 'peak_rss_MiB': rss.max_mib()}
         # a run that did every step and only failed to stop (a process that ignored SIGINT
-        # and SIGTERM was SIGKILLed) has a valid rate: kept, with the stop's failure
+        # and SIGTERM was SIGKILLed, or whose DDS teardown hung) has a valid rate: kept,
+        # with the stop's failure
         stopped_badly = stop_problem(out) if done and proc.returncode == 1 else None
         if (proc.returncode != 0 and not stopped_badly) or not done:
             tail = ' | '.join(ln[:200] for ln in lines[-4:])

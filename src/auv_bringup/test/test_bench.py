@@ -207,6 +207,20 @@ def test_a_run_that_only_failed_to_stop_keeps_its_rate_and_says_so():
            'by SIGKILL: \n')
     assert bench.stop_problem(out) == 'SIGKILL at the stop: auv26, auv2_dynamics_sim'
     assert bench.stop_problem('run_formation: output in x (exit 0)') is None
+    hung = ('run_formation: warning: the DDS teardown of node target_sim, process auv3 '
+            '(/auv3/dynamics_sim, /auv3/lq_controller) did not finish after the run was done '
+            '(a Fast DDS endpoint-destruction deadlock, or a very slow stop) and ...\n')
+    assert bench.stop_problem(hung) == ('DDS teardown hung at the stop: node target_sim, '
+                                        'process auv3 (/auv3/dynamics_sim, /auv3/lq_controller)')
+    assert bench.stop_problem(out + hung).startswith('SIGKILL at the stop: auv26, ')
+    many = ('run_formation: 31 processes did not exit cleanly: auv0_formation_planner (killed '
+            'by SIGTERM), auv1_formation_planner (killed by SIGTERM), ...\n')
+    assert bench.stop_problem(many) == '31 processes did not exit cleanly at the stop'
+    assert bench.stop_problem('run_formation: node auv1_lq_controller was killed by SIGTERM: '
+                              '\n') == 'SIGTERM at the stop: auv1_lq_controller'
+    # more than the stop went wrong: not a stop problem, the run failed
+    assert bench.stop_problem('run_formation: FAILED: node auv1_lq_controller exited\n'
+                              + hung) is None
     ok1 = {'status': 'ok', 'run_s': 2.0, 'ready_s': 5.0, 'peak_rss_MiB': 80.0,
            'rss_processes': 6, 'stop': None}
     ok2 = dict(ok1, run_s=6.0, stop='SIGKILL at the stop: auv26')
