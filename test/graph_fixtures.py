@@ -100,7 +100,6 @@ class Probe:
     diagnostics: list = field(default_factory=list)
     clock: list = field(default_factory=list)
     deliveries: dict = field(default_factory=dict)  # i -> [(k, AcousticDelivery bytes)]
-    steps: dict = field(default_factory=dict)       # other per-step topic -> [k]
 
     def start(self) -> None:
         import rclpy
@@ -152,16 +151,14 @@ class Probe:
                                   lambda m, i=i: self.modes[i].append(m.data), LATCHED_QOS)
             n.create_subscription(Float64MultiArray, f'/auv{i}/lq/gain',
                                   lambda m, i=i: self.gains[i].append(m), LATCHED_QOS)
-        # the other per-step topics, steps only: the graph's publishers wait for every
+        # the other per-step topics, read and dropped: the graph's publishers wait for every
         # observer (the probe is one, GraphRun's 'observers') on every per-step topic
         others = [(PoseArray, f'/auv{i}/sonar/contacts') for i in range(self.n_vehicles)]
         others += [(AcousticPacket, f'/acomms/auv{i}/state') for i in range(self.n_vehicles)]
         others.append((TwistStamped, '/ocean/current'))
         for msg_type, topic in others:
-            self.steps[topic] = []
-            subs.append(n.create_subscription(
-                msg_type, topic, lambda m, t=topic: self.steps[t].append(raw_step(m, dt_ns)),
-                LOCKSTEP_QOS, raw=True))
+            subs.append(n.create_subscription(msg_type, topic, lambda m: None, LOCKSTEP_QOS,
+                                              raw=True))
         subs.append(n.create_subscription(
             Odometry, '/target/odom',
             lambda m: self.target.append((raw_step(m, dt_ns), odom_fields(m))),

@@ -206,10 +206,10 @@ class GraphNode(Node):
         that, an observer could see the writer (and report ready) before the writer had
         matched it, and the writer would publish ``t_0`` to nobody there.
         """
-        want, consumers = T.readers_to_wait_for(
-            endpoint.topic_name if isinstance(endpoint, Publisher) else '', count, consumers,
-            self.flat.get('observers') if isinstance(endpoint, Publisher) else (),
-            self.flat.get('wait_for_consumers', True))
+        name = endpoint.topic_name if isinstance(endpoint, Publisher) else ''  # '': not per-step
+        want, consumers = T.readers_to_wait_for(name, count, consumers,
+                                                self.flat.get('observers'),
+                                                self.flat.get('wait_for_consumers', True))
         if want > 0:
             self._expect.append((endpoint, want, label or endpoint.topic_name,
                                  tuple(consumers)))
